@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.21)
+project(wpg VERSION 0.1.0 DESCRIPTION "Model-free policy-gradient learning on physical rigs"
+        LANGUAGES CXX)
+
+# Tests, benchmarks and examples are built only when wpg is the main project.
+option(WPG_BUILD_TESTS "Build the wpg test suite" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_BUILD_BENCHMARKS "Build the wpg benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_BUILD_EXAMPLES "Build the wpg examples and executables" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors in wpg's own targets" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+add_library(wpg INTERFACE)
+add_library(wpg::wpg ALIAS wpg)
+target_compile_features(wpg INTERFACE cxx_std_20)
+target_include_directories(wpg INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(wpg INTERFACE Eigen3::Eigen)
+
+if(WPG_BUILD_TESTS OR WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
+  # Warning flags for wpg's own executables; consumers of wpg::wpg never see them.
+  add_library(wpg_warnings INTERFACE)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(wpg_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                  -Wnon-virtual-dtor -Wold-style-cast)
+    if(WPG_WARNINGS_AS_ERRORS)
+      target_compile_options(wpg_warnings INTERFACE -Werror)
+    endif()
+  endif()
+  set(THREADS_PREFER_PTHREAD_FLAG ON)
+  find_package(Threads REQUIRED)
+endif()
+
+if(WPG_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WPG_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+if(WPG_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(WPG_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(WPG_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/wpg)
+  install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(TARGETS wpg EXPORT wpgTargets)
+  install(EXPORT wpgTargets NAMESPACE wpg:: DESTINATION ${WPG_CMAKE_DIR})
+  configure_package_config_file(cmake/wpgConfig.cmake.in ${PROJECT_BINARY_DIR}/wpgConfig.cmake
+                                INSTALL_DESTINATION ${WPG_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/wpgConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/wpgConfig.cmake ${PROJECT_BINARY_DIR}/wpgConfigVersion.cmake
+          DESTINATION ${WPG_CMAKE_DIR})
+  install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/wpg)
+endif()

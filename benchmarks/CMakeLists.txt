@@ -1,0 +1,10 @@
+find_package(benchmark REQUIRED)
+
+# Google Benchmark microbenchmarks: benchmarks/bench_<component>.cpp.
+file(GLOB WPG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(source IN LISTS WPG_BENCH_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings benchmark::benchmark_main
+                                        Threads::Threads)
+endforeach()

@@ -1,0 +1,100 @@
+/// @file
+/// @brief wpg's exception types and the argument checks that produce their messages.
+///
+/// Input from users, files and rigs is always checked and throws one of these types. Internal
+/// invariants use assert(). Expected outcomes of a run (a rig timeout, a NaN reward, a rejected
+/// stroke) are reported in values, not thrown.
+#pragma once
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include <wpg/core/types.hpp>
+
+namespace wpg {
+
+/// A parameter or argument is invalid. The message names the component, the field and the value.
+class InvalidArgument : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Text that wpg reads back (a checkpoint, a state dump) is corrupt or belongs to something else.
+class FormatError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A call came in the wrong order, for example `tell()` without a pending `ask()`.
+class LogicError : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+namespace detail {
+
+/// Formats a value the way error messages print it: shortest text that round-trips.
+template <class T>
+std::string to_text(const T& value) {
+  std::ostringstream os;
+  os.precision(17);
+  os << value;
+  return os.str();
+}
+
+/// Throws InvalidArgument "<component>: <field> must be <requirement> (got <value>)".
+template <class T>
+[[noreturn]] void fail(std::string_view component, std::string_view field,
+                       std::string_view requirement, const T& value) {
+  std::string message;
+  message.append(component).append(": ").append(field).append(" must be ");
+  message.append(requirement).append(" (got ").append(to_text(value)).append(")");
+  throw InvalidArgument(message);
+}
+
+inline void require_finite(std::string_view component, std::string_view field, double value) {
+  if (!std::isfinite(value))
+    fail(component, field, "finite", value);
+}
+
+inline void require_positive(std::string_view component, std::string_view field, double value) {
+  if (!(value > 0.0) || !std::isfinite(value))
+    fail(component, field, "finite and > 0", value);
+}
+
+inline void require_non_negative(std::string_view component, std::string_view field, double value) {
+  if (!(value >= 0.0) || !std::isfinite(value))
+    fail(component, field, "finite and >= 0", value);
+}
+
+/// Requires lo <= value <= hi (and not NaN).
+inline void require_in_closed(std::string_view component, std::string_view field, double value,
+                              double lo, double hi) {
+  if (!(value >= lo && value <= hi)) {
+    fail(component, field, "in [" + to_text(lo) + ", " + to_text(hi) + "]", value);
+  }
+}
+
+/// Requires lo < value <= hi (and not NaN).
+inline void require_in_half_open(std::string_view component, std::string_view field, double value,
+                                 double lo, double hi) {
+  if (!(value > lo && value <= hi)) {
+    fail(component, field, "in (" + to_text(lo) + ", " + to_text(hi) + "]", value);
+  }
+}
+
+/// Requires every coefficient of an Eigen expression to be finite; names the first bad index.
+template <class Derived>
+void require_all_finite(std::string_view component, std::string_view field, const Derived& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!std::isfinite(v(i))) {
+      fail(component, std::string(field) + "[" + std::to_string(i) + "]", "finite", v(i));
+    }
+  }
+}
+
+}  // namespace detail
+}  // namespace wpg

@@ -1,0 +1,156 @@
+/// @file
+/// @brief The default random engine and the exact, stateless transforms wpg draws through.
+///
+/// Every draw takes the caller's generator; wpg has no global RNG. The transforms below keep no
+/// hidden state (unlike std::normal_distribution, which caches a value), so the generator's state
+/// alone determines every future draw. That is what makes a resumed run bit-identical.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <concepts>
+#include <cstdint>
+#include <istream>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <random>
+
+#include <Eigen/Core>
+
+namespace wpg {
+
+/// xoshiro256++ 1.0 (Blackman & Vigna, 2019): 256 bits of state, period 2^256 - 1, fast, and its
+/// state prints as four integers. `jump()` advances by 2^128 draws to give independent streams.
+class Xoshiro256PlusPlus {
+ public:
+  using result_type = std::uint64_t;
+
+  /// Seeds the state with SplitMix64, as the authors recommend.
+  explicit Xoshiro256PlusPlus(std::uint64_t seed = 0x5eed) noexcept { this->seed(seed); }
+
+  void seed(std::uint64_t seed) noexcept {
+    std::uint64_t x = seed;
+    for (auto& s : m_s) {
+      x += 0x9e3779b97f4a7c15ULL;
+      std::uint64_t z = x;
+      z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+      z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+      s = z ^ (z >> 31);
+    }
+  }
+
+  static constexpr result_type min() noexcept { return 0; }
+  static constexpr result_type max() noexcept { return std::numeric_limits<result_type>::max(); }
+
+  result_type operator()() noexcept {
+    const std::uint64_t result = rotl(m_s[0] + m_s[3], 23) + m_s[0];
+    const std::uint64_t t = m_s[1] << 17;
+    m_s[2] ^= m_s[0];
+    m_s[3] ^= m_s[1];
+    m_s[1] ^= m_s[2];
+    m_s[0] ^= m_s[3];
+    m_s[2] ^= t;
+    m_s[3] = rotl(m_s[3], 45);
+    return result;
+  }
+
+  /// Equivalent to 2^128 calls; use it to split one seed into non-overlapping streams.
+  void jump() noexcept {
+    constexpr std::array<std::uint64_t, 4> kJump = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL,
+                                                    0xa9582618e03fc9aaULL, 0x39abdc4529b1661cULL};
+    std::array<std::uint64_t, 4> acc{};
+    for (std::uint64_t word : kJump) {
+      for (int b = 0; b < 64; ++b) {
+        if (word & (std::uint64_t{1} << b)) {
+          for (int i = 0; i < 4; ++i)
+            acc[static_cast<std::size_t>(i)] ^= m_s[static_cast<std::size_t>(i)];
+        }
+        (*this)();
+      }
+    }
+    m_s = acc;
+  }
+
+  friend bool operator==(const Xoshiro256PlusPlus&, const Xoshiro256PlusPlus&) = default;
+
+  /// Writes the state as four decimal integers separated by spaces.
+  friend std::ostream& operator<<(std::ostream& os, const Xoshiro256PlusPlus& g) {
+    return os << g.m_s[0] << ' ' << g.m_s[1] << ' ' << g.m_s[2] << ' ' << g.m_s[3];
+  }
+  /// Reads the state written by operator<<; sets failbit on malformed or all-zero input.
+  friend std::istream& operator>>(std::istream& is, Xoshiro256PlusPlus& g) {
+    std::array<std::uint64_t, 4> s{};
+    if (is >> s[0] >> s[1] >> s[2] >> s[3]) {
+      if ((s[0] | s[1] | s[2] | s[3]) == 0) {
+        is.setstate(std::ios::failbit);  // the all-zero state is a fixed point
+      } else {
+        g.m_s = s;
+      }
+    }
+    return is;
+  }
+
+ private:
+  static constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept {
+    return (x << k) | (x >> (64 - k));
+  }
+  std::array<std::uint64_t, 4> m_s{};
+};
+
+/// The engine wpg's executables and examples use.
+using Rng = Xoshiro256PlusPlus;
+
+namespace detail {
+
+/// A uniform double in [0, 1) with 53 random bits. Exact and stateless for engines with a full
+/// 32- or 64-bit range; any other std::uniform_random_bit_generator goes through
+/// std::generate_canonical.
+template <std::uniform_random_bit_generator G>
+double uniform01(G& rng) {
+  using R = typename G::result_type;
+  constexpr auto kMin = G::min();
+  constexpr auto kMax = G::max();
+  if constexpr (kMin == 0 && kMax == std::numeric_limits<std::uint64_t>::max() && sizeof(R) >= 8) {
+    return static_cast<double>(static_cast<std::uint64_t>(rng()) >> 11) * 0x1.0p-53;
+  } else if constexpr (kMin == 0 && kMax == std::numeric_limits<std::uint32_t>::max()) {
+    const std::uint64_t hi = static_cast<std::uint64_t>(rng()) >> 5;  // 27 bits
+    const std::uint64_t lo = static_cast<std::uint64_t>(rng()) >> 6;  // 26 bits
+    return static_cast<double>((hi << 26) | lo) * 0x1.0p-53;
+  } else {
+    const double u = std::generate_canonical<double, std::numeric_limits<double>::digits>(rng);
+    return u < 1.0 ? u : std::nextafter(1.0, 0.0);  // some libraries can return 1.0
+  }
+}
+
+/// A standard normal variate by Marsaglia's polar method, both values of each accepted pair
+/// returned so that no state is kept between calls.
+template <std::uniform_random_bit_generator G>
+std::array<double, 2> standard_normal_pair(G& rng) {
+  for (;;) {
+    const double u = 2.0 * uniform01(rng) - 1.0;
+    const double v = 2.0 * uniform01(rng) - 1.0;
+    const double s = u * u + v * v;
+    if (s > 0.0 && s < 1.0) {
+      const double f = std::sqrt(-2.0 * std::log(s) / s);
+      return {u * f, v * f};
+    }
+  }
+}
+
+/// Fills `out` (any writable Eigen vector expression) with independent standard normal draws.
+template <std::uniform_random_bit_generator G, class Derived>
+void fill_standard_normal(G& rng, Derived&& out) {
+  const Eigen::Index n = out.size();
+  Eigen::Index i = 0;
+  for (; i + 1 < n; i += 2) {
+    const auto pair = standard_normal_pair(rng);
+    out(i) = pair[0];
+    out(i + 1) = pair[1];
+  }
+  if (i < n)
+    out(i) = standard_normal_pair(rng)[0];
+}
+
+}  // namespace detail
+}  // namespace wpg

@@ -1,0 +1,13 @@
+/// @file
+/// @brief The umbrella header: the only include a user of wpg needs.
+#pragma once
+
+#include <wpg/baseline/baseline.hpp>
+#include <wpg/core/error.hpp>
+#include <wpg/core/random.hpp>
+#include <wpg/core/types.hpp>
+#include <wpg/learning/weight_perturbation.hpp>
+#include <wpg/sampling/antithetic.hpp>
+#include <wpg/sampling/gaussian_sampler.hpp>
+#include <wpg/sampling/sampler.hpp>
+#include <wpg/sampling/shell_sampler.hpp>

@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per component: tests/test_<component>.cpp.
+file(GLOB WPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source IN LISTS WPG_TEST_SOURCES)
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                       PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()
+
+# The package seen from outside: install into a temporary prefix, then configure, build and run a
+# separate consumer project through find_package, add_subdirectory and FetchContent.
+foreach(mode IN ITEMS find_package add_subdirectory fetch_content)
+  add_test(NAME package.${mode}
+           COMMAND ${CMAKE_COMMAND} -DWPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWPG_BINARY_DIR=${PROJECT_BINARY_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/${mode} -DMODE=${mode}
+                   -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+  set_tests_properties(package.${mode} PROPERTIES LABELS package TIMEOUT 600)
+endforeach()

@@ -1,0 +1,25 @@
+cmake_minimum_required(VERSION 3.21)
+project(wpg_consumer LANGUAGES CXX)
+
+set(WPG_CONSUME "find_package" CACHE STRING "find_package, add_subdirectory or fetch_content")
+if(WPG_CONSUME STREQUAL "find_package")
+  find_package(wpg 0.1 CONFIG REQUIRED)
+elseif(WPG_CONSUME STREQUAL "add_subdirectory")
+  add_subdirectory(${WPG_SOURCE_DIR} wpg)
+elseif(WPG_CONSUME STREQUAL "fetch_content")
+  include(FetchContent)
+  FetchContent_Declare(wpg SOURCE_DIR ${WPG_SOURCE_DIR})
+  FetchContent_MakeAvailable(wpg)
+else()
+  message(FATAL_ERROR "unknown WPG_CONSUME '${WPG_CONSUME}'")
+endif()
+
+# As a subproject, wpg must not build its tests, benchmarks or examples, nor install.
+foreach(option WPG_BUILD_TESTS WPG_BUILD_BENCHMARKS WPG_BUILD_EXAMPLES WPG_INSTALL)
+  if(${option})
+    message(FATAL_ERROR "${option} is ON in a consuming project")
+  endif()
+endforeach()
+
+add_executable(wpg_consumer main.cpp)
+target_link_libraries(wpg_consumer PRIVATE wpg::wpg)
