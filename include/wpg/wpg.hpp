@@ -7,6 +7,7 @@
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
+#include <wpg/rig/stroke_record.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>
