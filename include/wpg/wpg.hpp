@@ -7,6 +7,8 @@
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
+#include <wpg/policy/periodic_cubic_spline.hpp>
+#include <wpg/policy/symmetric_stroke.hpp>
 #include <wpg/rig/stroke_record.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
