@@ -9,6 +9,9 @@
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/periodic_cubic_spline.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
+#include <wpg/reward/cost_of_transport.hpp>
+#include <wpg/reward/lowpass.hpp>
+#include <wpg/reward/sampled_calculus.hpp>
 #include <wpg/rig/stroke_record.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
