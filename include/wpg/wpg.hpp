@@ -12,8 +12,12 @@
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/reward/lowpass.hpp>
 #include <wpg/reward/sampled_calculus.hpp>
+#include <wpg/rig/mock_plate.hpp>
+#include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>
 #include <wpg/sampling/shell_sampler.hpp>
+#include <wpg/snr/analytic.hpp>
+#include <wpg/snr/monte_carlo.hpp>

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -138,18 +139,112 @@ std::array<double, 2> standard_normal_pair(G& rng) {
   }
 }
 
-/// Fills `out` (any writable Eigen vector expression) with independent standard normal draws.
+/// 64 random bits: one call of a full-range 64-bit engine, two of a full-range 32-bit one, and a
+/// freshly constructed (hence stateless) std::uniform_int_distribution for any other engine.
+template <std::uniform_random_bit_generator G>
+std::uint64_t random_bits64(G& rng) {
+  constexpr auto kMin = G::min();
+  constexpr auto kMax = G::max();
+  if constexpr (kMin == 0 && kMax == std::numeric_limits<std::uint64_t>::max()) {
+    return static_cast<std::uint64_t>(rng());
+  } else if constexpr (kMin == 0 && kMax == std::numeric_limits<std::uint32_t>::max()) {
+    const auto hi = static_cast<std::uint64_t>(rng());
+    return (hi << 32) | static_cast<std::uint64_t>(rng());
+  } else {
+    return std::uniform_int_distribution<std::uint64_t>{}(rng);
+  }
+}
+
+/// Tables of the 256-layer ziggurat for the standard normal (Marsaglia & Tsang, J. Stat. Softw.
+/// 5(8), 2000), with a 52-bit magnitude as in numpy. Layer 0 is the base strip with the tail
+/// beyond kR; layers 255, 254, ..., 1 stack above it, all of equal area v. Built once.
+struct NormalZiggurat {
+  static constexpr double kR = 3.6541528853610088;  // right edge of the base strip
+  std::array<std::uint64_t, 256> k{};  // accept at once when the magnitude is below k[i]
+  std::array<double, 256> w{};         // x per unit of the 52-bit magnitude, x_i / 2^52
+  std::array<double, 256> f{};         // exp(-x_i^2 / 2), f[0] = 1 (the top, x = 0)
+
+  NormalZiggurat() {
+    constexpr double kScale = 0x1.0p52;
+    const double fr = std::exp(-0.5 * kR * kR);
+    // v = r f(r) + integral_r^inf f: the area of each layer under f(x) = exp(-x^2/2).
+    const double v =
+        kR * fr + std::sqrt(0.5 * std::numbers::pi) * std::erfc(kR / std::numbers::sqrt2);
+    const double q = v / fr;  // width of a rectangle of height f(r) and area v
+    k[0] = static_cast<std::uint64_t>(kR / q * kScale);
+    k[1] = 0;
+    w[0] = q / kScale;
+    w[255] = kR / kScale;
+    f[0] = 1.0;
+    f[255] = fr;
+    double x = kR;
+    for (int i = 254; i >= 1; --i) {
+      const double below = x;
+      x = std::sqrt(-2.0 * std::log(v / x + std::exp(-0.5 * x * x)));
+      const auto u = static_cast<std::size_t>(i);
+      k[u + 1] = static_cast<std::uint64_t>(x / below * kScale);
+      f[u] = std::exp(-0.5 * x * x);
+      w[u] = x / kScale;
+    }
+  }
+};
+
+inline const NormalZiggurat& normal_ziggurat() {
+  static const NormalZiggurat tables;
+  return tables;
+}
+
+/// The rare path of standard_normal(): `bits` fell outside the quick-accept rectangle of its
+/// layer. Tries the wedge or the tail, and draws again until a value is accepted.
+template <std::uniform_random_bit_generator G>
+[[gnu::cold, gnu::noinline]] double standard_normal_rejected(G& rng, const NormalZiggurat& t,
+                                                             std::uint64_t bits) {
+  for (;;) {
+    const auto i = static_cast<std::size_t>(bits & 0xff);
+    const bool negative = (bits & 0x100) != 0;
+    const std::uint64_t magnitude = bits >> 12;  // 52 bits
+    const double x = static_cast<double>(magnitude) * t.w[i];
+    if (magnitude < t.k[i])
+      return negative ? -x : x;
+    if (i == 0) {  // the tail x > r, by Marsaglia's exponential rejection
+      for (;;) {
+        const double tail = -std::log1p(-uniform01(rng)) / NormalZiggurat::kR;
+        const double y = -std::log1p(-uniform01(rng));
+        if (y + y > tail * tail) {
+          const double value = NormalZiggurat::kR + tail;
+          return negative ? -value : value;
+        }
+      }
+    }
+    if (t.f[i] + uniform01(rng) * (t.f[i - 1] - t.f[i]) < std::exp(-0.5 * x * x))
+      return negative ? -x : x;
+    bits = random_bits64(rng);
+  }
+}
+
+/// One standard normal variate by the ziggurat method: exact (rejection sampling against the
+/// density), one 64-bit draw about 98.5 % of the time, and no state kept between calls.
+template <std::uniform_random_bit_generator G>
+double standard_normal(G& rng, const NormalZiggurat& t = normal_ziggurat()) {
+  const std::uint64_t bits = random_bits64(rng);
+  const auto i = static_cast<std::size_t>(bits & 0xff);
+  const std::uint64_t magnitude = bits >> 12;  // 52 bits; bit 8 is the sign
+  if (magnitude < t.k[i]) [[likely]] {
+    // Bit 8 becomes the sign bit: branch-free, since a sign branch would mispredict half the time.
+    const double x = static_cast<double>(magnitude) * t.w[i];
+    return std::bit_cast<double>(std::bit_cast<std::uint64_t>(x) ^ ((bits & 0x100) << 55));
+  }
+  return standard_normal_rejected(rng, t, bits);
+}
+
+/// Fills `out` (any writable Eigen vector expression) with independent standard normal draws
+/// (ziggurat, standard_normal()).
 template <std::uniform_random_bit_generator G, class Derived>
 void fill_standard_normal(G& rng, Derived&& out) {
+  const NormalZiggurat& tables = normal_ziggurat();
   const Eigen::Index n = out.size();
-  Eigen::Index i = 0;
-  for (; i + 1 < n; i += 2) {
-    const auto pair = standard_normal_pair(rng);
-    out(i) = pair[0];
-    out(i + 1) = pair[1];
-  }
-  if (i < n)
-    out(i) = standard_normal_pair(rng)[0];
+  for (Eigen::Index i = 0; i < n; ++i)
+    out(i) = standard_normal(rng, tables);
 }
 
 }  // namespace detail

@@ -1,0 +1,246 @@
+// The Monte-Carlo SNR estimator against the closed forms of wpg/snr/analytic.hpp (which
+// test_snr_analytic.cpp checks against numerical integration). Sample counts are modest and
+// seeds fixed; intervals are +-4 standard errors so that a correct estimator fails a check with
+// probability ~6e-5 per comparison.
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <wpg/wpg.hpp>
+
+namespace {
+
+using wpg::snr::MonteCarloParams;
+using wpg::snr::QuadraticModel;
+using VectorX = wpg::Vector<wpg::Dynamic>;
+
+// J(w) = J0 + g.(w - w0) + (h/2)|w - w0|^2 written in absolute coordinates around a minimum, so
+// that the gradient the estimator sees at w0 has norm |g|.
+template <int N>
+struct Bowl {
+  wpg::Vector<N> center;  // the minimiser
+  double curvature;
+  double operator()(const wpg::Vector<N>& w) const {
+    return 0.5 * curvature * (w - center).squaredNorm();
+  }
+};
+
+// A plane J(w) = g.w, whose first-order model is exact (h = 0).
+template <int N>
+struct Plane {
+  wpg::Vector<N> g;
+  double operator()(const wpg::Vector<N>& w) const { return g.dot(w); }
+};
+
+constexpr double kZ = 4.0;
+
+void expect_covers(const wpg::snr::Estimate& e, double truth, const std::string& what) {
+  EXPECT_LE(e.low, truth) << what << ": " << e.value << " +- " << e.standard_error;
+  EXPECT_GE(e.high, truth) << what << ": " << e.value << " +- " << e.standard_error;
+  EXPECT_LT(e.standard_error, 0.1 * truth) << what << ": interval uselessly wide";
+}
+
+template <int N>
+void check_grid_point(double curvature, double noise_var, double baseline_error, double magnitude,
+                      std::uint64_t seed) {
+  const double g_norm = 1.2;
+  // w0 = 0 and centre -g/h give gradient g = h (w0 - centre); h = 0 uses the plane.
+  wpg::Vector<N> g = wpg::Vector<N>::Zero();
+  g(0) = 0.6 * g_norm;
+  g(N - 1) = 0.8 * g_norm;
+  const wpg::Vector<N> w0 = wpg::Vector<N>::Zero();
+  const QuadraticModel model{.dim = N,
+                             .gradient_norm = g_norm,
+                             .curvature = curvature,
+                             .noise_variance = noise_var,
+                             .baseline_error = baseline_error};
+  MonteCarloParams<N> params{.samples = 40000,
+                             .seed = seed,
+                             .batches = 40,
+                             .threads = 2,
+                             .noise_std = std::sqrt(noise_var),
+                             .interval_z = kZ};
+  params.gradient = g;
+  const std::string where = "N=" + std::to_string(N) + " h=" + std::to_string(curvature) +
+                            " noise=" + std::to_string(noise_var) +
+                            " e=" + std::to_string(baseline_error) +
+                            " m=" + std::to_string(magnitude);
+  auto run = [&](const auto& sampler) {
+    if (curvature == 0.0) {
+      params.baseline = 0.0 - baseline_error;  // J(w0) = 0
+      return wpg::snr::monte_carlo(sampler, Plane<N>{g}, w0, params);
+    }
+    const Bowl<N> bowl{-g / curvature, curvature};
+    params.baseline = bowl(w0) - baseline_error;
+    return wpg::snr::monte_carlo(sampler, bowl, w0, params);
+  };
+  const auto shell = run(wpg::ShellSampler<N>(magnitude));
+  expect_covers(shell.snr, wpg::snr::snr(wpg::snr::shell_update_power(model, magnitude)),
+                "shell " + where);
+  expect_covers(shell.snr_about_mean,
+                wpg::snr::snr_about_mean(wpg::snr::shell_update_power(model, magnitude)),
+                "shell about-mean " + where);
+  const double sigma = magnitude / std::sqrt(static_cast<double>(N));
+  const auto gauss = run(wpg::GaussianSampler<N>(sigma));
+  expect_covers(gauss.snr, wpg::snr::snr(wpg::snr::gaussian_update_power(model, sigma)),
+                "gaussian " + where);
+  expect_covers(gauss.snr_about_mean,
+                wpg::snr::snr_about_mean(wpg::snr::gaussian_update_power(model, sigma)),
+                "gaussian about-mean " + where);
+}
+
+TEST(SnrMonteCarlo, AgreesWithEveryClosedFormOverAGrid) {
+  std::uint64_t seed = 100;
+  for (double curvature : {0.0, 2.0}) {
+    for (double noise_var : {0.0, 0.4}) {
+      for (double magnitude : {0.3, 1.2}) {
+        check_grid_point<2>(curvature, noise_var, 0.0, magnitude, ++seed);
+        check_grid_point<5>(curvature, noise_var, 0.0, magnitude, ++seed);
+      }
+    }
+  }
+  check_grid_point<3>(2.0, 0.1, 0.5, 0.7, ++seed);    // baseline below J(w0)
+  check_grid_point<3>(-1.0, 0.1, -0.3, 0.7, ++seed);  // concave, baseline above J(w0)
+}
+
+TEST(SnrMonteCarlo, NoiselessFirstOrderGaussianGivesEq12) {
+  for (int n : {2, 3, 6}) {
+    const VectorX g = VectorX::LinSpaced(n, 1.0, 2.0);
+    const auto plane = [&g](const VectorX& w) { return g.dot(w); };
+    MonteCarloParams<wpg::Dynamic> params{
+        .samples = 30000, .seed = 7, .batches = 30, .interval_z = kZ};
+    const auto r =
+        wpg::snr::monte_carlo(wpg::GaussianSampler<>(n, 0.5), plane, VectorX::Zero(n), params);
+    expect_covers(r.snr, 3.0 / (n - 1.0), "eq. (12), N=" + std::to_string(n));
+  }
+}
+
+TEST(SnrMonteCarlo, LargeNoiseGivesTheRandomWalkValue) {
+  for (int n : {2, 4}) {
+    const VectorX g = VectorX::Ones(n);
+    const auto plane = [&g](const VectorX& w) { return g.dot(w); };
+    MonteCarloParams<wpg::Dynamic> params{
+        .samples = 30000, .seed = 9, .batches = 30, .noise_std = 1e3, .interval_z = kZ};
+    const auto r =
+        wpg::snr::monte_carlo(wpg::ShellSampler<>(n, 0.01), plane, VectorX::Zero(n), params);
+    expect_covers(r.snr, 1.0 / (n - 1.0), "random walk, N=" + std::to_string(n));
+  }
+}
+
+TEST(SnrMonteCarlo, AntitheticPairsKeepTheMarginalSnr) {
+  // Eq. (5) depends only on the marginal law of one update, which mirroring does not change;
+  // the batch-means interval stays valid although consecutive draws are dependent.
+  const QuadraticModel model{
+      .dim = 3, .gradient_norm = 1.0, .curvature = 2.0, .noise_variance = 0.2};
+  wpg::Vector<3> g(1.0, 0.0, 0.0);
+  const Bowl<3> bowl{-g / 2.0, 2.0};
+  MonteCarloParams<3> params{
+      .samples = 40000, .seed = 3, .batches = 40, .noise_std = std::sqrt(0.2), .interval_z = kZ};
+  const auto r = wpg::snr::monte_carlo(wpg::Antithetic(wpg::GaussianSampler<3>(0.4)), bowl,
+                                       wpg::Vector<3>::Zero(), params);
+  expect_covers(r.snr, wpg::snr::snr(wpg::snr::gaussian_update_power(model, 0.4)), "antithetic");
+}
+
+TEST(SnrMonteCarlo, FiniteDifferenceGradientMatchesTheGivenOne) {
+  wpg::Vector<4> g(0.5, -1.0, 0.25, 2.0);
+  const Bowl<4> bowl{wpg::Vector<4>(1.0, 2.0, -1.0, 0.5), 2.0};
+  const wpg::Vector<4> w0 = bowl.center + g / 2.0;
+  MonteCarloParams<4> params{.samples = 2000, .seed = 5, .batches = 10};
+  const auto fd = wpg::snr::monte_carlo(wpg::ShellSampler<4>(0.3), bowl, w0, params);
+  params.gradient = g;
+  const auto given = wpg::snr::monte_carlo(wpg::ShellSampler<4>(0.3), bowl, w0, params);
+  EXPECT_NEAR(fd.snr.value, given.snr.value, 1e-8 * given.snr.value);
+}
+
+TEST(SnrMonteCarlo, ReproducibleFromTheSeedForAnyThreadCount) {
+  const Bowl<5> bowl{wpg::Vector<5>::Constant(-0.3), 2.0};
+  MonteCarloParams<5> params{
+      .samples = 20000, .seed = 11, .batches = 16, .threads = 1, .noise_std = 0.5};
+  const wpg::ShellSampler<5> shell(0.7);
+  const auto one = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+  params.threads = 2;
+  const auto two = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+  params.threads = 5;
+  const auto five = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+  EXPECT_EQ(one.snr.value, two.snr.value);
+  EXPECT_EQ(one.snr.standard_error, two.snr.standard_error);
+  EXPECT_EQ(one.snr_about_mean.value, five.snr_about_mean.value);
+  params.seed = 12;
+  const auto other = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+  EXPECT_NE(one.snr.value, other.snr.value);
+  EXPECT_EQ(one.samples, 20000u);
+}
+
+template <class F>
+void expect_invalid(F&& f, const std::string& fragment) {
+  try {
+    f();
+    ADD_FAILURE() << "no exception; expected one mentioning '" << fragment << "'";
+  } catch (const wpg::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
+  const auto bowl1 = [](const wpg::Vector<1>& w) { return w.squaredNorm(); };
+  expect_invalid(
+      [&] { wpg::snr::monte_carlo(wpg::ShellSampler<1>(1.0), bowl1, wpg::Vector<1>::Ones()); },
+      "sampler dim must be >= 2");
+  const Bowl<2> bowl{wpg::Vector<2>::Zero(), 2.0};
+  // At the minimum the finite-difference gradient is zero: the SNR is undefined.
+  expect_invalid(
+      [&] { wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Zero()); },
+      "finite-difference gradient norm must be > 0");
+  MonteCarloParams<2> params;
+  params.gradient = wpg::Vector<2>::Zero();
+  expect_invalid(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "gradient norm must be > 0 (the SNR of eq. (5) is undefined at a zero gradient)");
+  params.gradient = wpg::Vector<2>(1.0, std::numeric_limits<double>::quiet_NaN());
+  expect_invalid(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "gradient[1] must be finite (got nan)");
+  expect_invalid([] { wpg::ShellSampler<2> bad(-1.0); }, "radius must be finite and > 0 (got -1)");
+  expect_invalid([] { wpg::GaussianSampler<2> bad(-0.1); }, "sigma");
+  params.gradient.reset();
+  params.samples = 10;
+  expect_invalid(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "samples must be >= 2 * batches");
+  params = {.threads = 0};
+  expect_invalid(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "threads");
+  params = {.noise_std = -1.0};
+  expect_invalid(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "noise_std");
+}
+
+TEST(SnrMonteCarlo, ExceptionsFromTheCostReachTheCaller) {
+  int calls = 0;
+  const auto failing = [calls](const wpg::Vector<2>& w) mutable {
+    if (++calls > 10)
+      throw std::runtime_error("rig offline");
+    return w.sum();
+  };
+  MonteCarloParams<2> params{.samples = 1000, .batches = 10, .threads = 2};
+  EXPECT_THROW(
+      wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), failing, wpg::Vector<2>::Zero(), params),
+      std::runtime_error);
+}
+
+}  // namespace
