@@ -2,3 +2,6 @@ find_package(CLI11 CONFIG REQUIRED)
 
 add_executable(wpg-quadratic quadratic.cpp)
 target_link_libraries(wpg-quadratic PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+
+add_executable(wpg-stroke-surrogate stroke_surrogate.cpp)
+target_link_libraries(wpg-stroke-surrogate PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)

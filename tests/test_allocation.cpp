@@ -1,0 +1,140 @@
+// Shows that the learning loop's building blocks allocate nothing once constructed when the
+// dimension is fixed. Two guards: a replaced global operator new counts every C++ allocation, and
+// Eigen's own runtime check (EIGEN_RUNTIME_NO_MALLOC) aborts on any Eigen heap allocation, which
+// goes through malloc rather than operator new.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <wpg/wpg.hpp>
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size))
+    return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return ::operator new(size);
+}
+void* operator new(std::size_t size, std::align_val_t align) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  const auto a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
+    return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) {
+  return ::operator new(size, align);
+}
+// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+
+namespace {
+
+// Runs `body` with Eigen allocations forbidden and returns how many operator-new allocations it
+// made.
+template <class F>
+long allocations_in(F&& body) {
+  const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  body();
+  Eigen::internal::set_is_malloc_allowed(true);
+  return g_allocations.load() - before;
+}
+
+void keep(const void* p) {
+  asm volatile("" : : "g"(p) : "memory");
+}
+
+TEST(Allocation, GuardsSeeAllocations) {
+  EXPECT_GE(allocations_in([] {
+              std::vector<int> v(100);
+              keep(v.data());
+            }),
+            1);
+#ifdef NDEBUG
+  GTEST_SKIP() << "Eigen's malloc guard is an assert; build without NDEBUG (the dev preset)";
+#endif
+  EXPECT_DEATH(allocations_in([] {
+                 Eigen::VectorXd v(100);
+                 keep(v.data());
+               }),
+               "heap allocation is forbidden");
+}
+
+template <class Sampler, class Baseline>
+void expect_allocation_free_loop(Sampler sampler) {
+  using V = wpg::Vector<5>;
+  wpg::WeightPerturbation<Sampler, Baseline> wp(V::Constant(1.0), sampler,
+                                                {.learning_rate = 0.1, .fixed_norm = 2.0});
+  wpg::Rng rng(1);
+  const wpg::SymmetricStroke stroke;
+  double sink = 0.0;
+  const long count = allocations_in([&] {
+    for (int i = 0; i < 1000; ++i) {
+      const auto& candidate = wp.ask(rng);
+      const auto z = stroke.waveform(candidate);
+      const double value = z(0.1) + z.velocity(0.3) + candidate.squaredNorm();
+      wp.tell(value);
+      sink += value;
+    }
+  });
+  EXPECT_EQ(count, 0);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST(Allocation, AskTellLoopWithFixedDimensionAllocatesNothing) {
+  expect_allocation_free_loop<wpg::ShellSampler<5>, wpg::MovingAverageBaseline>(
+      wpg::ShellSampler<5>(0.1));
+  expect_allocation_free_loop<wpg::GaussianSampler<5>, wpg::EvaluatedBaseline>(
+      wpg::GaussianSampler<5>(0.05));
+  expect_allocation_free_loop<wpg::Antithetic<wpg::ShellSampler<5>>, wpg::NoBaseline>(
+      wpg::Antithetic(wpg::ShellSampler<5>(0.1)));
+}
+
+TEST(Allocation, DynamicDimensionAllocatesOnlyAtConstruction) {
+  wpg::ShellWeightPerturbation<> wp(Eigen::VectorXd::Ones(7), wpg::ShellSampler<>(7, 0.1));
+  wpg::Rng rng(2);
+  const long count = allocations_in([&] {
+    for (int i = 0; i < 1000; ++i)
+      wp.tell(wp.ask(rng).sum());
+  });
+  EXPECT_EQ(count, 0);
+}
+
+}  // namespace
