@@ -8,3 +8,8 @@ foreach(source IN LISTS WPG_BENCH_SOURCES)
   target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings benchmark::benchmark_main
                                         Threads::Threads)
 endforeach()
+
+# wpg-snr-curves: SNR against sampling magnitude, the analogue of paper Fig. 4 (docs/snr.md).
+find_package(CLI11 CONFIG REQUIRED)
+add_executable(wpg-snr-curves snr_curves.cpp)
+target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11 Threads::Threads)

@@ -1,0 +1,154 @@
+// wpg-snr-curves: the SNR of the WP update (paper eq. (5)) against the sampling magnitude, by
+// Monte-Carlo with a 95 % interval and, where one applies, the closed form (docs/snr.md).
+// The defaults reproduce paper Fig. 4: N = 2, Hessian 2 I, noise variances 0 ... 0.65, at the
+// point w0 = (1, 0) (|grad J| = 2; the paper does not give its point), for shell AND Gaussian.
+//
+//   wpg-snr-curves --csv docs/figures/snr_vs_magnitude.csv
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <wpg/wpg.hpp>
+
+namespace {
+
+using VectorX = wpg::Vector<wpg::Dynamic>;
+
+// J(w) = (1/2) sum_i H_ii w_i^2: a bowl with its minimum at the origin and a diagonal Hessian.
+struct DiagonalBowl {
+  VectorX hessian;
+  double operator()(const VectorX& w) const { return 0.5 * w.cwiseProduct(w).dot(hessian); }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"SNR of the WP update against the sampling magnitude (paper Fig. 4)"};
+  std::vector<std::string> samplers{"shell", "gaussian"};
+  int dim = 2;
+  std::vector<double> noise_vars{0.0, 0.13, 0.26, 0.39, 0.52, 0.65};
+  std::vector<double> hessian{2.0};
+  std::vector<double> point;  // empty: (1, 0, ..., 0)
+  double baseline_error = 0.0;
+  double magnitude_min = 0.05;
+  double magnitude_max = 2.5;
+  int steps = 50;
+  std::uint64_t samples = 200000;
+  std::uint64_t seed = 1;
+  unsigned threads = 2;
+  std::string csv;
+  app.add_option("--samplers", samplers, "Distributions to sweep: shell, gaussian")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"shell", "gaussian"}));
+  app.add_option("--dim", dim, "Number of parameters N (>= 2)")->check(CLI::Range(2, 1000));
+  app.add_option("--noise-vars", noise_vars, "Variances sigma_v^2 of the additive noise")
+      ->delimiter(',')
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--hessian", hessian,
+                 "Diagonal of the Hessian: one value h for h I, or N values (no closed form "
+                 "unless all equal)")
+      ->delimiter(',');
+  app.add_option("--point", point,
+                 "w0, N values (the bowl's minimum is the origin; default (1, 0, ..., 0))")
+      ->delimiter(',');
+  app.add_option("--baseline-error", baseline_error, "e = J(w0) - b, the baseline's error");
+  app.add_option("--magnitude-min", magnitude_min, "Smallest RMS magnitude sqrt(E|z|^2)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--magnitude-max", magnitude_max, "Largest RMS magnitude")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "Magnitudes, log-spaced from min to max")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--samples", samples, "Monte-Carlo samples per point");
+  app.add_option("--seed", seed, "Seed of the wpg::Rng (each point: seed + its index)");
+  app.add_option("--threads", threads, "Worker threads of the estimator")
+      ->check(CLI::Range(1u, 256u));
+  app.add_option("--csv", csv, "Output CSV file (default: stdout)");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    const auto n = static_cast<wpg::Index>(dim);
+    if (hessian.size() == 1)
+      hessian.assign(static_cast<std::size_t>(dim), hessian.front());
+    if (static_cast<wpg::Index>(hessian.size()) != n)
+      throw wpg::InvalidArgument("--hessian: give 1 or N = " + std::to_string(dim) + " values");
+    if (point.empty()) {
+      point.assign(static_cast<std::size_t>(dim), 0.0);
+      point.front() = 1.0;
+    }
+    if (static_cast<wpg::Index>(point.size()) != n)
+      throw wpg::InvalidArgument("--point: give N = " + std::to_string(dim) + " values");
+    if (!(magnitude_max >= magnitude_min))
+      throw wpg::InvalidArgument("--magnitude-max must be >= --magnitude-min");
+
+    const DiagonalBowl bowl{Eigen::Map<const VectorX>(hessian.data(), n)};
+    const VectorX w0 = Eigen::Map<const VectorX>(point.data(), n);
+    const VectorX gradient = bowl.hessian.cwiseProduct(w0);  // exact
+    const bool isotropic = (bowl.hessian.array() == hessian.front()).all();
+
+    std::ofstream file;
+    if (!csv.empty()) {
+      file.open(csv);
+      if (!file)
+        throw std::runtime_error("cannot open " + csv + " for writing");
+    }
+    std::ostream& out = csv.empty() ? std::cout : file;
+    out << "sampler,dim,noise_var,magnitude,snr_mc,snr_mc_low,snr_mc_high,snr_analytic\n";
+
+    std::uint64_t point_index = 0;
+    for (const std::string& sampler : samplers) {
+      for (double noise_var : noise_vars) {
+        const wpg::snr::QuadraticModel model{.dim = n,
+                                             .gradient_norm = gradient.norm(),
+                                             .curvature = hessian.front(),
+                                             .noise_variance = noise_var,
+                                             .baseline_error = baseline_error};
+        for (int i = 0; i < steps; ++i) {
+          const double magnitude =
+              steps == 1 ? magnitude_min
+                         : magnitude_min * std::pow(magnitude_max / magnitude_min,
+                                                    static_cast<double>(i) / (steps - 1));
+          wpg::snr::MonteCarloParams<wpg::Dynamic> params{.samples = samples,
+                                                          .seed = seed + point_index++,
+                                                          .threads = threads,
+                                                          .noise_std = std::sqrt(noise_var),
+                                                          .baseline = bowl(w0) - baseline_error,
+                                                          .gradient = gradient};
+          wpg::snr::MonteCarloResult r;
+          std::optional<double> analytic;
+          if (sampler == "shell") {
+            r = wpg::snr::monte_carlo(wpg::ShellSampler<>(n, magnitude), bowl, w0, params);
+            if (isotropic)
+              analytic = wpg::snr::snr(wpg::snr::shell_update_power(model, magnitude));
+          } else {
+            const double sigma = magnitude / std::sqrt(static_cast<double>(n));
+            r = wpg::snr::monte_carlo(wpg::GaussianSampler<>(n, sigma), bowl, w0, params);
+            if (isotropic)
+              analytic = wpg::snr::snr(wpg::snr::gaussian_update_power(model, sigma));
+          }
+          char line[256];
+          std::snprintf(line, sizeof line, "%s,%d,%.6g,%.6g,%.6g,%.6g,%.6g,", sampler.c_str(), dim,
+                        noise_var, magnitude, r.snr.value, r.snr.low, r.snr.high);
+          out << line;
+          if (analytic) {
+            std::snprintf(line, sizeof line, "%.6g", *analytic);
+            out << line;
+          }
+          out << '\n';
+        }
+      }
+    }
+    out.flush();
+    if (!out)
+      throw std::runtime_error("writing the CSV failed");
+  } catch (const std::exception& e) {
+    std::cerr << "wpg-snr-curves: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}
