@@ -1,5 +1,6 @@
 // CostOfTransport against closed forms on known signals, with and without encoder quantisation
 // and load-cell noise; zero and backward travel; no energy; bad input; no allocation once warm.
+#define EIGEN_RUNTIME_NO_MALLOC
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -14,7 +15,7 @@
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 
-// Counts heap allocations, to show that evaluate() does not allocate once warmed up.
+// Counts operator-new allocations; Eigen's own (malloc) are caught by EIGEN_RUNTIME_NO_MALLOC.
 namespace {
 std::atomic<long> g_allocations{0};
 }
@@ -24,10 +25,23 @@ void* operator new(std::size_t size) {
     return p;
   throw std::bad_alloc();
 }
+void* operator new[](std::size_t size) {
+  return ::operator new(size);
+}
+// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void operator delete(void* p) noexcept {
   std::free(p);
 }
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
 void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
 
@@ -363,7 +377,9 @@ TEST(CostOfTransport, DoesNotAllocateOnceWarmedUp) {
   const double first = cot.reward(r);
   r.force_n *= 1.01;
   const long before = g_allocations.load();
+  Eigen::internal::set_is_malloc_allowed(false);  // an Eigen allocation would assert
   const double second = cot.reward(r);
+  Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_NE(first, second);
 }

@@ -200,6 +200,20 @@ TEST(ZeroPhaseLowPass, OutputMayAliasInputAndPaddingIsCappedByTheLength) {
   EXPECT_EQ(x, separate);
 }
 
+TEST(ZeroPhaseLowPass, FiltersTheColumnsOfAMatrixAsSeparateSignals) {
+  ZeroPhaseLowPass filter({.order = 3, .cutoff_hz = 8.0, .sample_rate_hz = 200.0});
+  Eigen::MatrixXd x(300, 5);
+  for (Eigen::Index j = 0; j < 5; ++j)
+    x.col(j) = sine(300, 1.0 + static_cast<double>(j), 200.0);
+  Eigen::MatrixXd y(300, 5);
+  filter.apply(x, y);  // three interleaved columns, then two single ones
+  for (Eigen::Index j = 0; j < 5; ++j) {
+    Eigen::VectorXd alone(300);
+    filter.apply(x.col(j), alone);
+    EXPECT_LT((y.col(j) - alone).cwiseAbs().maxCoeff(), 1e-15) << j;
+  }
+}
+
 TEST(ZeroPhaseLowPass, RejectsBadParametersAndSignals) {
   const auto message_of = [](auto&& f) {
     try {
@@ -224,6 +238,9 @@ TEST(ZeroPhaseLowPass, RejectsBadParametersAndSignals) {
   Eigen::VectorXd out(9);
   EXPECT_EQ(message_of([&] { filter.apply(in, out); }),
             "ZeroPhaseLowPass: output length must be equal to the input length 10 (got 9)");
+  Eigen::MatrixXd two(10, 2);
+  EXPECT_EQ(message_of([&] { filter.apply(two, in); }),
+            "ZeroPhaseLowPass: output columns must be equal to the input columns 2 (got 1)");
 }
 
 }  // namespace

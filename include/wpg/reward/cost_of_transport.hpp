@@ -188,23 +188,20 @@ class CostOfTransport {
     }
     m_result.window = PeriodWindow{.start_s = start, .period_s = period, .periods = periods};
 
-    m_z.resize(n);
-    m_x.resize(n);
-    m_force.resize(n);
+    // Columns z, x, F_z, filtered together in place.
+    m_signals.resize(n, 3);
+    m_signals.col(0) = record.z_measured_m;
+    m_signals.col(1) = record.x_rad;
+    m_signals.col(2) = record.force_n;
     if (m_params.lowpass_cutoff_hz > 0.0) {
       prepare_filter(record, time);
-      m_filter->apply(record.z_measured_m, m_z);
-      m_filter->apply(record.x_rad, m_x);
-      m_filter->apply(record.force_n, m_force);
-    } else {
-      m_z = record.z_measured_m;
-      m_x = record.x_rad;
-      m_force = record.force_n;
+      m_filter->apply(m_signals, m_signals);
     }
+    auto force = m_signals.col(2);
     m_z_rate.resize(n);
     m_x_rate.resize(n);
-    differentiate(time, m_z, m_z_rate);
-    differentiate(time, m_x, m_x_rate);
+    differentiate(time, m_signals.col(0), m_z_rate);
+    differentiate(time, m_signals.col(1), m_x_rate);
 
     m_result.period_energy_j.resize(periods);
     m_result.period_distance_m.resize(periods);
@@ -212,12 +209,12 @@ class CostOfTransport {
     m_result.tare_force_n = 0.0;
     if (m_params.tare == TareMode::MeanOverPeriods) {
       // The per-period buffer is overwritten by the energies below.
-      m_result.tare_force_n = integrate_periods(time, m_force, window, m_result.period_energy_j) /
+      m_result.tare_force_n = integrate_periods(time, force, window, m_result.period_energy_j) /
                               (static_cast<double>(periods) * period);
     }
-    // Power |(F_z - F_tare) ż|, reusing m_force.
-    m_force = ((m_force.array() - m_result.tare_force_n) * m_z_rate.array()).abs();
-    m_result.energy_j = integrate_periods(time, m_force, window, m_result.period_energy_j);
+    // Power |(F_z - F_tare) ż|, in place of the force.
+    force = ((force.array() - m_result.tare_force_n) * m_z_rate.array()).abs();
+    m_result.energy_j = integrate_periods(time, force, window, m_result.period_energy_j);
     m_result.distance_m = m_params.lever_radius_m *
                           integrate_periods(time, m_x_rate, window, m_result.period_distance_m);
     m_result.period_distance_m *= m_params.lever_radius_m;
@@ -262,7 +259,8 @@ class CostOfTransport {
 
   Params m_params;
   std::optional<ZeroPhaseLowPass> m_filter;
-  Eigen::VectorXd m_z, m_x, m_force, m_z_rate, m_x_rate;
+  Eigen::MatrixXd m_signals;
+  Eigen::VectorXd m_z_rate, m_x_rate;
   CostOfTransportBreakdown m_result;
 };
 

@@ -82,60 +82,121 @@ class ZeroPhaseLowPass {
     return std::min(wanted, n - 1);
   }
 
-  /// Filters `in` into `out` (same length, at least 2 samples; `out` may alias `in`).
-  /// Throws InvalidArgument on a length mismatch or a signal shorter than 2 samples.
-  void apply(const Eigen::Ref<const Eigen::VectorXd>& in, Eigen::Ref<Eigen::VectorXd> out) {
-    constexpr const char* kWho = "ZeroPhaseLowPass";
-    const Index n = in.size();
-    if (n < 2)
-      detail::fail(kWho, "signal length", ">= 2 samples", n);
-    if (out.size() != n) {
-      detail::fail(kWho, "output length", "equal to the input length " + std::to_string(n),
-                   out.size());
+  /// Filters each column of `in` (a signal; a VectorXd is one column) into the same column of
+  /// `out`, which has the same shape and may alias `in`. Signals need at least 2 samples.
+  /// Columns are filtered three at a time with their recursions interleaved, which is faster
+  /// than one by one. Throws InvalidArgument on a shape mismatch or too short a signal.
+  void apply(const Eigen::Ref<const Eigen::MatrixXd>& in, Eigen::Ref<Eigen::MatrixXd> out) {
+    check_lengths(in.rows(), out.rows());
+    if (out.cols() != in.cols()) {
+      detail::fail("ZeroPhaseLowPass", "output columns",
+                   "equal to the input columns " + std::to_string(in.cols()), out.cols());
     }
-    const Index pad = pad_length(n);
-    const Index m = n + 2 * pad;
-    if (m_buffer.size() < m)
-      m_buffer.resize(m);
-    double* buf = m_buffer.data();
-    // Odd extension about each end sample (scipy.signal._arraytools.odd_ext).
-    for (Index k = 0; k < pad; ++k)
-      buf[k] = 2.0 * in(0) - in(pad - k);
-    for (Index i = 0; i < n; ++i)
-      buf[pad + i] = in(i);
-    for (Index k = 0; k < pad; ++k)
-      buf[pad + n + k] = 2.0 * in(n - 1) - in(n - 2 - k);
-    for (int s = 0; s < m_sections; ++s)
-      run_section(m_sos[static_cast<std::size_t>(s)], buf, m, 1);
-    for (int s = 0; s < m_sections; ++s) {
-      run_section(m_sos[static_cast<std::size_t>(s)], buf + m - 1, m, -1);
+    const Index n = in.rows();
+    Index j = 0;
+    for (; j + 3 <= in.cols(); j += 3) {
+      run<3>({in.col(j).data(), in.col(j + 1).data(), in.col(j + 2).data()},
+             {out.col(j).data(), out.col(j + 1).data(), out.col(j + 2).data()}, n);
     }
-    for (Index i = 0; i < n; ++i)
-      out(i) = buf[pad + i];
+    for (; j < in.cols(); ++j)
+      run<1>({in.col(j).data()}, {out.col(j).data()}, n);
   }
 
  private:
-  /// One second-order section, transposed direct form II, a0 = 1:
-  /// y = b0 x + s1, s1 <- b1 x - a1 y + s2, s2 <- b2 x - a2 y.
+  /// One second-order section, direct form II, a0 = 1:
+  /// w_n = x_n - a1 w_{n-1} - a2 w_{n-2}, y_n = b0 w_n + b1 w_{n-1} + b2 w_{n-2}.
+  /// Its recursion carries one multiply-add per sample (the a2 term is off the critical path),
+  /// so a cascade of such sections runs faster than in transposed form.
   struct Section {
     double b0, b1, b2, a1, a2;
   };
 
-  /// Runs one section in place over m samples starting at `first`, stepping by `step` (+1
-  /// forward, -1 backward), from the steady state of a constant input equal to the first sample.
-  static void run_section(const Section& c, double* first, Index m, Index step) noexcept {
-    // Unit DC gain (b0 + b1 + b2 = 1 + a1 + a2) makes the steady state for input u:
-    // y = u, s1 = (1 - b0) u, s2 = (b2 - a2) u.
-    const double u = first[0];
-    double s1 = (1.0 - c.b0) * u;
-    double s2 = (c.b2 - c.a2) * u;
+  static void check_lengths(Index n, Index n_out) {
+    constexpr const char* kWho = "ZeroPhaseLowPass";
+    if (n < 2)
+      detail::fail(kWho, "signal length", ">= 2 samples", n);
+    if (n_out != n) {
+      detail::fail(kWho, "output length", "equal to the input length " + std::to_string(n), n_out);
+    }
+  }
+
+  /// Filters C signals of n samples, interleaved in one buffer of (n + 2 pad) rows of C values:
+  /// odd extension, forward pass, backward pass, then the padding is dropped.
+  template <int C>
+  void run(const std::array<const double*, C>& in, const std::array<double*, C>& out, Index n) {
+    const Index pad = pad_length(n);
+    const Index m = n + 2 * pad;
+    if (m_buffer.size() < m * C)
+      m_buffer.resize(m * C);
+    double* buf = m_buffer.data();
+    for (int c = 0; c < C; ++c) {
+      const double* x = in[static_cast<std::size_t>(c)];
+      // Odd extension about each end sample (scipy.signal._arraytools.odd_ext).
+      for (Index k = 0; k < pad; ++k)
+        buf[k * C + c] = 2.0 * x[0] - x[pad - k];
+      for (Index i = 0; i < n; ++i)
+        buf[(pad + i) * C + c] = x[i];
+      for (Index k = 0; k < pad; ++k)
+        buf[(pad + n + k) * C + c] = 2.0 * x[n - 1] - x[n - 2 - k];
+    }
+    // The section count is a template argument so that the states stay in registers.
+    switch (m_sections) {
+      case 1:
+        forward_backward<C, 1>(buf, m);
+        break;
+      case 2:
+        forward_backward<C, 2>(buf, m);
+        break;
+      case 3:
+        forward_backward<C, 3>(buf, m);
+        break;
+      default:
+        forward_backward<C, 4>(buf, m);
+        break;
+    }
+    for (int c = 0; c < C; ++c) {
+      double* y = out[static_cast<std::size_t>(c)];
+      for (Index i = 0; i < n; ++i)
+        y[i] = buf[(pad + i) * C + c];
+    }
+  }
+
+  /// Runs the cascade in place over m rows starting at `first`, stepping by `step` values, from
+  /// the steady state of a constant input equal to the first row: with unit DC gain every
+  /// section then sees input u and holds w_{n-1} = w_{n-2} = u / (1 + a1 + a2).
+  template <int C, int S>
+  void forward_backward(double* buf, Index m) const noexcept {
+    pass<C, S>(buf, m, C);
+    pass<C, S>(buf + (m - 1) * C, m, -C);
+  }
+
+  template <int C, int S>
+  void pass(double* first, Index m, Index step) const noexcept {
+    constexpr auto sections = static_cast<std::size_t>(S);
+    std::array<std::array<double, C>, S> w1{};  // w_{n-1} per section and channel
+    std::array<std::array<double, C>, S> w2{};  // w_{n-2}
+    for (std::size_t s = 0; s < sections; ++s) {
+      for (std::size_t c = 0; c < C; ++c) {
+        w1[s][c] = first[c] / (1.0 + m_sos[s].a1 + m_sos[s].a2);
+        w2[s][c] = w1[s][c];
+      }
+    }
     double* p = first;
     for (Index i = 0; i < m; ++i, p += step) {
-      const double x = *p;
-      const double y = c.b0 * x + s1;
-      s1 = c.b1 * x - c.a1 * y + s2;
-      s2 = c.b2 * x - c.a2 * y;
-      *p = y;
+      std::array<double, C> v;
+      for (std::size_t c = 0; c < C; ++c)
+        v[c] = p[c];
+      for (std::size_t s = 0; s < sections; ++s) {
+        const Section& q = m_sos[s];
+        for (std::size_t c = 0; c < C; ++c) {
+          const double w = (v[c] - q.a2 * w2[s][c]) - q.a1 * w1[s][c];
+          v[c] = q.b0 * w + q.b1 * w1[s][c] + q.b2 * w2[s][c];
+          w2[s][c] = w1[s][c];
+          w1[s][c] = w;
+        }
+      }
+      for (std::size_t c = 0; c < C; ++c)
+        p[c] = v[c];
     }
   }
 

@@ -33,17 +33,19 @@ void differentiate(TimeFn&& time, const Eigen::Ref<const Eigen::VectorXd>& y,
                  dydt.size());
   }
   // Derivative at t_j of the quadratic through (t_0, y0), (t_1, y1), (t_2, y2), with
-  // h1 = t_1 - t_0, h2 = t_2 - t_1: the Lagrange weights differentiated.
+  // h1 = t_1 - t_0, h2 = t_2 - t_1: the Lagrange weights differentiated, over the common
+  // denominator h1 h2 (h1 + h2) so that each sample costs one division.
   const auto at_first = [](double h1, double h2, double y0, double y1, double y2) {
-    return -(2.0 * h1 + h2) / (h1 * (h1 + h2)) * y0 + (h1 + h2) / (h1 * h2) * y1 -
-           h1 / (h2 * (h1 + h2)) * y2;
+    const double h = h1 + h2;
+    return (-(2.0 * h1 + h2) * h2 * y0 + h * h * y1 - h1 * h1 * y2) / (h1 * h2 * h);
   };
   const auto at_middle = [](double h1, double h2, double y0, double y1, double y2) {
-    return -h2 / (h1 * (h1 + h2)) * y0 + (h2 - h1) / (h1 * h2) * y1 + h1 / (h2 * (h1 + h2)) * y2;
+    const double h = h1 + h2;
+    return (-h2 * h2 * y0 + (h2 - h1) * h * y1 + h1 * h1 * y2) / (h1 * h2 * h);
   };
   const auto at_last = [](double h1, double h2, double y0, double y1, double y2) {
-    return h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 +
-           (h1 + 2.0 * h2) / (h2 * (h1 + h2)) * y2;
+    const double h = h1 + h2;
+    return (h2 * h2 * y0 - h * h * y1 + (h1 + 2.0 * h2) * h1 * y2) / (h1 * h2 * h);
   };
   double t_prev = time(Index{0});
   double t_here = time(Index{1});
