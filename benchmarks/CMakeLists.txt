@@ -9,6 +9,13 @@ foreach(source IN LISTS WPG_BENCH_SOURCES)
                                         Threads::Threads)
 endforeach()
 
+# MockPlate tools: the figures of docs/mock-plate.md and the optimum search.
+find_package(CLI11 CONFIG REQUIRED)
+foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum)
+  add_executable(${tool} ${tool}.cpp)
+  target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+endforeach()
+
 # wpg-snr-curves: SNR against sampling magnitude, the analogue of paper Fig. 4 (docs/snr.md).
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(wpg-snr-curves snr_curves.cpp)

@@ -1,0 +1,165 @@
+// Finds the best 5-parameter SymmetricStroke for the cost of transport on the noise-free
+// MockPlate, at the stroke's default amplitude and period, by Nelder-Mead from the square, sine
+// and triangle presets. Writes the presets and the optimum to a CSV that docs/mock-plate.md
+// quotes and tests/test_mock_plate.cpp checks.
+//
+//   mock_plate_optimum --out docs/figures/mock_plate_optimum.csv
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <wpg/wpg.hpp>
+
+namespace {
+
+using Parameters = wpg::SymmetricStroke::Parameters;
+
+constexpr int kSettlingPeriods = 15;  // steady state from rest: the rotation settles in ~5 s
+
+/// The noise-free plate: no turbulence, no load-cell noise.
+wpg::MockPlateParams noise_free() {
+  wpg::MockPlateParams params;
+  params.turbulence_intensity = 0.0;
+  params.force_noise_n = 0.0;
+  return params;
+}
+
+struct Evaluation {
+  double reward = 0.0;
+  wpg::MockPlateTruth truth{};
+};
+
+/// Steady one-period reward of stroke w, from rest; strokes beyond the rig's limits score 0.
+Evaluation evaluate(const wpg::SymmetricStroke& stroke, const Parameters& w) {
+  static std::vector<double> setpoints;
+  static wpg::StrokeRecord record;
+  wpg::MockPlate plate(noise_free());
+  try {
+    const auto z = stroke.waveform(w);
+    wpg::sample_trajectory(z, z.period(), plate.info(), setpoints);
+    const wpg::RunRequest request{
+        .period_s = z.period(), .periods = 1, .settling_periods = kSettlingPeriods};
+    if (!plate.run(setpoints, request, record))
+      return {};
+  } catch (const wpg::InvalidArgument&) {
+    return {};
+  }
+  return {plate.truth().reward, plate.truth()};
+}
+
+/// Nelder-Mead (standard coefficients 1, 2, 1/2, 1/2) maximising the reward, from a simplex of
+/// x0 and x0 + step e_i. Stops when the rewards of the simplex agree to `tolerance`.
+Parameters nelder_mead(const wpg::SymmetricStroke& stroke, const Parameters& x0, double step,
+                       double tolerance, int& evaluations) {
+  constexpr int n = wpg::SymmetricStroke::kParameters;
+  std::array<Parameters, n + 1> x;
+  std::array<double, n + 1> f{};
+  const auto cost = [&](const Parameters& w) {
+    ++evaluations;
+    return -evaluate(stroke, w).reward;
+  };
+  x[0] = x0;
+  for (int i = 0; i < n; ++i) {
+    x[static_cast<std::size_t>(i + 1)] = x0;
+    x[static_cast<std::size_t>(i + 1)](i) += step;
+  }
+  for (std::size_t i = 0; i <= n; ++i)
+    f[i] = cost(x[i]);
+  for (int iteration = 0; iteration < 2000; ++iteration) {
+    std::array<std::size_t, n + 1> order{};
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return f[a] < f[b]; });
+    const auto xs = x;
+    const auto fs = f;
+    for (std::size_t i = 0; i <= n; ++i) {
+      x[i] = xs[order[i]];
+      f[i] = fs[order[i]];
+    }
+    if (f[n] - f[0] < tolerance)
+      break;
+    Parameters centroid = Parameters::Zero();
+    for (std::size_t i = 0; i < n; ++i)
+      centroid += x[i] / n;
+    const Parameters reflected = centroid + (centroid - x[n]);
+    const double f_reflected = cost(reflected);
+    if (f_reflected < f[0]) {
+      const Parameters expanded = centroid + 2.0 * (centroid - x[n]);
+      const double f_expanded = cost(expanded);
+      x[n] = f_expanded < f_reflected ? expanded : reflected;
+      f[n] = std::min(f_expanded, f_reflected);
+    } else if (f_reflected < f[n - 1]) {
+      x[n] = reflected;
+      f[n] = f_reflected;
+    } else {
+      const Parameters contracted = f_reflected < f[n]
+                                        ? Parameters(centroid + 0.5 * (reflected - centroid))
+                                        : Parameters(centroid + 0.5 * (x[n] - centroid));
+      const double f_contracted = cost(contracted);
+      if (f_contracted < std::min(f_reflected, f[n])) {
+        x[n] = contracted;
+        f[n] = f_contracted;
+      } else {
+        for (std::size_t i = 1; i <= n; ++i) {
+          x[i] = x[0] + 0.5 * (x[i] - x[0]);
+          f[i] = cost(x[i]);
+        }
+      }
+    }
+  }
+  return x[static_cast<std::size_t>(std::min_element(f.begin(), f.end()) - f.begin())];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Nelder-Mead search for the MockPlate's most efficient SymmetricStroke"};
+  std::string out = "docs/figures/mock_plate_optimum.csv";
+  app.add_option("--out", out, "CSV to write")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  const wpg::SymmetricStroke stroke;
+  std::ofstream csv(out);
+  csv.precision(6);
+  csv << "name,w1,w2,w3,w4,w5,reward,energy_j,angular_speed_rad_s,max_tracking_error_m\n";
+  const auto write = [&](const char* name, Parameters w) {
+    w /= w.cwiseAbs().maxCoeff();  // the waveform ignores the scale of w (SymmetricStroke)
+    const Evaluation e = evaluate(stroke, w);
+    csv << name;
+    for (int i = 0; i < w.size(); ++i)
+      csv << ',' << w(i);
+    csv << ',' << e.reward << ',' << e.truth.energy_j << ',' << e.truth.mean_angular_speed_rad_s
+        << ',' << e.truth.max_tracking_error_m << '\n';
+    std::printf("%-18s w = [%.4f %.4f %.4f %.4f %.4f]  reward %.5f  E %.4f J  Omega %.4f rad/s\n",
+                name, w(0), w(1), w(2), w(3), w(4), e.reward, e.truth.energy_j,
+                e.truth.mean_angular_speed_rad_s);
+  };
+  const std::array<std::pair<const char*, Parameters>, 3> presets = {
+      {{"square", wpg::SymmetricStroke::square()},
+       {"sine", wpg::SymmetricStroke::sine()},
+       {"triangle", wpg::SymmetricStroke::triangle()}}};
+  for (const auto& [name, w] : presets)
+    write(name, w);
+  Parameters best = presets[0].second;
+  double best_reward = -1.0;
+  for (const auto& [name, w] : presets) {
+    int evaluations = 0;
+    const Parameters found = nelder_mead(stroke, w / w.maxCoeff(), 0.15, 1e-10, evaluations);
+    const double reward = evaluate(stroke, found).reward;
+    std::printf("Nelder-Mead from %-8s: reward %.6f after %d evaluations\n", name, reward,
+                evaluations);
+    if (reward > best_reward) {
+      best_reward = reward;
+      best = found;
+    }
+  }
+  write("optimum", best);
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}

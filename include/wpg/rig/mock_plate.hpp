@@ -1,0 +1,458 @@
+/// @file
+/// @brief MockPlate: a reduced-order simulation of the heaving plate of paper sec. 2.
+///
+/// Every equation and constant is derived or sourced in docs/mock-plate.md.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+#include <span>
+#include <string>
+
+#include <wpg/core/error.hpp>
+#include <wpg/core/random.hpp>
+#include <wpg/rig/rig_interface.hpp>
+#include <wpg/rig/stroke_record.hpp>
+
+namespace wpg {
+
+/// The fluid the plate runs in.
+enum class Medium {
+  water,  ///< fresh water at 20 C: the rig's working fluid
+  air,    ///< air at 20 C: the bearing-friction reference of the spin-down test (paper Fig. 2)
+};
+
+/// Parameters of MockPlate. Every default is sourced or calibrated in docs/mock-plate.md.
+struct MockPlateParams {
+  /// Seed of the plate's own random engine (turbulence, load-cell noise, injected faults).
+  std::uint64_t seed = 0x5eed;
+  /// Fluid around the plate.
+  Medium medium = Medium::water;
+
+  // --- plate (paper sec. 2) ---
+  /// Plate length L, pinned at its centre [m].
+  double length_m = 0.72;
+  /// Plate chord c [m].
+  double chord_m = 0.05;
+  /// Plate thickness t [m].
+  double thickness_m = 0.003175;
+  /// Density of unalloyed titanium [kg/m^3].
+  double plate_density_kg_m3 = 4506.0;
+  /// Moment of inertia of shaft, clamp and slip ring about the rotation axis [kg m^2].
+  double hub_inertia_kg_m2 = 1.0e-4;
+  /// Metres travelled per radian of rotation in the cost of transport: the tip radius L/2, as
+  /// CostOfTransportParams::lever_radius_m [m].
+  double lever_radius_m = 0.36;
+
+  // --- fluid force coefficients ---
+  /// Drag coefficient C_Dz of the plate heaving broadside (normal to itself).
+  double heave_drag_coefficient = 5.0;
+  /// Added-mass coefficient C_a: added mass C_a rho pi c^2 / 4 per unit length.
+  double added_mass_coefficient = 1.0;
+  /// Thrust coefficient C_T: forward force 1/2 rho C_T c zdot^2 per unit length.
+  double thrust_coefficient = 1.2;
+  /// Form-drag coefficient C_e of the square leading edge moving forward, on the thickness t.
+  double edge_drag_coefficient = 1.0;
+  /// Relative amplitude sigma of the turbulent fluctuation of thrust and heave drag.
+  double turbulence_intensity = 0.2;
+  /// Correlation time tau of the turbulent fluctuation [s].
+  double turbulence_time_s = 0.2;
+
+  // --- bearing ---
+  /// Coulomb (dry) friction torque of bearings and slip ring [N m].
+  double bearing_coulomb_torque_n_m = 4.0e-3;
+  /// Viscous friction coefficient of bearings and slip ring [N m s/rad].
+  double bearing_viscous_n_m_s = 1.5e-3;
+  /// Angular speed below which Coulomb friction is linearised (ramps from 0) [rad/s].
+  double bearing_smoothing_rad_s = 0.02;
+
+  // --- heave servo (paper sec. 2: high-gain linear feedback on a scotch yoke) ---
+  /// Natural frequency of the closed position loop [Hz].
+  double servo_bandwidth_hz = 10.0;
+  /// Damping ratio of the closed position loop.
+  double servo_damping = 0.7;
+  /// The rig stops with a recoverable tracking_error fault beyond this |z_command - z| [m].
+  double max_tracking_error_m = 0.01;
+
+  // --- sensors and timing ---
+  /// Sample (and setpoint) rate f_s [Hz].
+  double sample_rate_hz = 1000.0;
+  /// RK4 steps per sample interval.
+  int substeps = 1;
+  /// Resolution of the heave encoder [m].
+  double z_resolution_m = 5.0e-6;
+  /// Resolution of the rotation encoder [rad]: 10000 counts per revolution.
+  double x_resolution_rad = 2.0 * std::numbers::pi / 10000.0;
+  /// Standard deviation of the load cell's white noise [N].
+  double force_noise_n = 0.01;
+  /// Static offset of the load cell after taring in still water [N].
+  double force_offset_n = 0.05;
+
+  // --- faults ---
+  /// Probability that a run ends early in a recoverable timeout fault (to exercise learners).
+  double fault_probability = 0.0;
+  /// Heave limits reported in info() and enforced by run().
+  RigLimits limits{};
+
+  /// Throws InvalidArgument naming the first bad field.
+  void validate() const {
+    constexpr const char* kWho = "MockPlateParams";
+    detail::require_positive(kWho, "length_m", length_m);
+    detail::require_positive(kWho, "chord_m", chord_m);
+    detail::require_positive(kWho, "thickness_m", thickness_m);
+    detail::require_positive(kWho, "plate_density_kg_m3", plate_density_kg_m3);
+    detail::require_non_negative(kWho, "hub_inertia_kg_m2", hub_inertia_kg_m2);
+    detail::require_positive(kWho, "lever_radius_m", lever_radius_m);
+    detail::require_non_negative(kWho, "heave_drag_coefficient", heave_drag_coefficient);
+    detail::require_non_negative(kWho, "added_mass_coefficient", added_mass_coefficient);
+    detail::require_non_negative(kWho, "thrust_coefficient", thrust_coefficient);
+    detail::require_non_negative(kWho, "edge_drag_coefficient", edge_drag_coefficient);
+    detail::require_in_closed(kWho, "turbulence_intensity", turbulence_intensity, 0.0, 1.0);
+    detail::require_positive(kWho, "turbulence_time_s", turbulence_time_s);
+    detail::require_non_negative(kWho, "bearing_coulomb_torque_n_m", bearing_coulomb_torque_n_m);
+    detail::require_non_negative(kWho, "bearing_viscous_n_m_s", bearing_viscous_n_m_s);
+    detail::require_positive(kWho, "bearing_smoothing_rad_s", bearing_smoothing_rad_s);
+    detail::require_positive(kWho, "servo_bandwidth_hz", servo_bandwidth_hz);
+    detail::require_positive(kWho, "servo_damping", servo_damping);
+    detail::require_positive(kWho, "max_tracking_error_m", max_tracking_error_m);
+    detail::require_positive(kWho, "sample_rate_hz", sample_rate_hz);
+    if (substeps < 1)
+      detail::fail(kWho, "substeps", ">= 1", substeps);
+    // RK4 is stable for omega_n h < 2.8; keep a wide margin so that the servo is resolved.
+    const double omega_h =
+        2.0 * std::numbers::pi * servo_bandwidth_hz / (sample_rate_hz * substeps);
+    if (!(omega_h <= 0.5))
+      detail::fail(kWho, "2 pi servo_bandwidth_hz / (sample_rate_hz * substeps)",
+                   "<= 0.5 for an accurate integration; raise substeps", omega_h);
+    detail::require_positive(kWho, "z_resolution_m", z_resolution_m);
+    detail::require_positive(kWho, "x_resolution_rad", x_resolution_rad);
+    detail::require_non_negative(kWho, "force_noise_n", force_noise_n);
+    detail::require_finite(kWho, "force_offset_n", force_offset_n);
+    detail::require_in_closed(kWho, "fault_probability", fault_probability, 0.0, 1.0);
+    limits.validate();
+  }
+};
+
+/// The instantaneous state of the simulated plate.
+struct MockPlateState {
+  double time_s = 0.0;               ///< rig clock t [s]
+  double z_m = 0.0;                  ///< heave position z [m]
+  double velocity_m_s = 0.0;         ///< heave velocity zdot [m/s]
+  double angle_rad = 0.0;            ///< rotation angle x [rad]
+  double angular_speed_rad_s = 0.0;  ///< rotation speed xdot = Omega [rad/s]
+};
+
+/// What really happened during the recorded periods of the last run, from the model's internal
+/// state without sensor noise: the ground truth the sensed StrokeRecord estimates.
+struct MockPlateTruth {
+  /// E = integral of |F_z zdot| dt over the recorded periods [J] (numerator of paper eq. (1)).
+  double energy_j = 0.0;
+  /// Rotation Delta x over the recorded periods [rad].
+  double distance_rad = 0.0;
+  /// Delta x / (k T) [rad/s].
+  double mean_angular_speed_rad_s = 0.0;
+  /// Largest |z_command - z| at the recorded samples [m].
+  double max_tracking_error_m = 0.0;
+  /// Cost of transport, paper eq. (1): E / (m g r Delta x).
+  double cost_of_transport = 0.0;
+  /// Its inverse, the reward: m g r Delta x / E (0 if E = 0).
+  double reward = 0.0;
+};
+
+/// A simulated heaving plate that models RigInterface.
+///
+/// The heave z follows the commanded trajectory through a second-order servo; quasi-steady fluid
+/// forces turn heaving into thrust that spins the plate about its centre against fluid drag and
+/// bearing friction; encoders and a load cell sample the motion. The rotation (and the turbulent
+/// state) carries over from one run to the next, as on the real rig (paper sec. 6.3). Given its
+/// seed, it is deterministic. run() does not allocate once the record has the right size.
+class MockPlate {
+ public:
+  /// Throws InvalidArgument if `params` are invalid.
+  explicit MockPlate(MockPlateParams params = {}) : m_params(params) {
+    m_params.validate();
+    derive_constants();
+    reset(m_params.seed);
+  }
+
+  const MockPlateParams& params() const noexcept { return m_params; }
+  const RigInfo& info() const noexcept { return m_info; }
+  const MockPlateState& state() const noexcept { return m_state; }
+  /// Ground truth of the recorded periods of the last successful run.
+  const MockPlateTruth& truth() const noexcept { return m_truth; }
+
+  /// A fresh plate at rest at z = 0, clock at 0, with the engine reseeded (Gymnasium-style: seed
+  /// once, then let the state evolve).
+  void reset(std::uint64_t seed) {
+    m_rng.seed(seed);
+    m_state = {};
+    m_held_z_m = 0.0;
+    m_truth = {};
+    m_step_count = 0;
+    // Start the turbulence in its stationary distribution.
+    const auto xi = detail::standard_normal_pair(m_rng);
+    m_xi_thrust = xi[0];
+    m_xi_drag = xi[1];
+    update_turbulent_coefficients();
+  }
+
+  /// Sets the rotation speed, as an experimenter's hand does before a spin-down (paper Fig. 2).
+  void spin(double angular_speed_rad_s) {
+    detail::require_finite("MockPlate::spin", "angular_speed_rad_s", angular_speed_rad_s);
+    m_state.angular_speed_rad_s = angular_speed_rad_s;
+  }
+
+  /// Plays `setpoints` (one period at the sample rate) for request.settling_periods, then records
+  /// request.periods periods into `record`. Throws InvalidArgument (see check_trajectory()) before
+  /// anything moves. A fault stops the plate and leaves `record` unspecified.
+  RigStatus run(std::span<const double> setpoints, const RunRequest& request,
+                StrokeRecord& record) {
+    check_trajectory(m_info, setpoints, request, m_held_z_m);
+    const std::size_t n = setpoints.size();
+    const Index recorded = static_cast<Index>(n) * request.periods;
+    record.resize(recorded);  // no-op on storage when the size is unchanged
+    record.sample_rate_hz = m_info.sample_rate_hz;
+    record.period_s = request.period_s;
+    record.periods = request.periods;
+
+    const std::size_t total =
+        n * static_cast<std::size_t>(request.settling_periods + request.periods);
+    const std::size_t first_recorded = n * static_cast<std::size_t>(request.settling_periods);
+    // An injected fault strikes at a uniformly drawn sample of the run.
+    std::size_t fault_at = total;
+    if (m_params.fault_probability > 0.0 && detail::uniform01(m_rng) < m_params.fault_probability)
+      fault_at = static_cast<std::size_t>(detail::uniform01(m_rng) * static_cast<double>(total));
+
+    double energy = 0.0;
+    double x_start = 0.0;
+    double max_error = 0.0;
+    for (std::size_t i = 0; i < total; ++i) {
+      if (i == fault_at) {
+        return fault_and_stop({RigFaultCode::timeout, true,
+                               "MockPlate: injected fault (fault_probability = " +
+                                   detail::to_text(m_params.fault_probability) + ")"});
+      }
+      const double command = setpoints[i % n];
+      const double next_command = setpoints[(i + 1) % n];
+      const double error = std::abs(command - m_state.z_m);
+      if (error > m_params.max_tracking_error_m) {
+        return fault_and_stop({RigFaultCode::tracking_error, true,
+                               "MockPlate: |z_command - z| = " + detail::to_text(error) +
+                                   " m exceeds max_tracking_error_m"});
+      }
+      if (i == first_recorded) {
+        record.start_time_s = m_state.time_s;
+        x_start = m_state.angle_rad;
+      }
+      const bool recording = i >= first_recorded;
+      const double force = step(command, next_command, recording ? &energy : nullptr);
+      if (recording) {
+        const Index j = static_cast<Index>(i - first_recorded);
+        record.z_command_m(j) = command;
+        record.z_measured_m(j) = m_sensed_z_m;
+        record.x_rad(j) = m_sensed_x_rad;
+        record.force_n(j) = force;
+        max_error = std::max(max_error, error);
+      }
+    }
+    m_held_z_m = setpoints[0];
+
+    const double distance = m_state.angle_rad - x_start;
+    m_truth.energy_j = energy;
+    m_truth.distance_rad = distance;
+    m_truth.mean_angular_speed_rad_s = distance / (request.period_s * request.periods);
+    m_truth.max_tracking_error_m = max_error;
+    const double weight_distance = m_plate_mass_kg * kGravity * m_params.lever_radius_m * distance;
+    m_truth.cost_of_transport = energy / weight_distance;
+    m_truth.reward = energy > 0.0 ? weight_distance / energy : 0.0;
+    return {};
+  }
+
+  /// Parks the heave at z = 0 with a half-cosine ramp of kParkTime_s (the rotation coasts on) and
+  /// holds it there. Never fails on the mock.
+  RigStatus stop() {
+    const double z0 = m_held_z_m;
+    const auto steps = static_cast<std::size_t>(std::lround(kParkTime_s * m_info.sample_rate_hz));
+    const auto ramp = [&](std::size_t i) {
+      const double s = static_cast<double>(std::min(i, steps)) / static_cast<double>(steps);
+      return z0 * 0.5 * (1.0 + std::cos(std::numbers::pi * s));
+    };
+    for (std::size_t i = 0; i < steps; ++i)
+      step(ramp(i), ramp(i + 1), nullptr);
+    m_held_z_m = 0.0;
+    return {};
+  }
+
+ private:
+  static constexpr double kGravity = 9.80665;
+  static constexpr double kParkTime_s = 0.5;
+  static constexpr int kTurbulenceStride = 10;
+
+  /// Density [kg/m^3] and kinematic viscosity [m^2/s] of the medium at 20 C.
+  struct Fluid {
+    double density;
+    double viscosity;
+  };
+  static constexpr Fluid fluid(Medium medium) noexcept {
+    return medium == Medium::water ? Fluid{998.2, 1.004e-6} : Fluid{1.204, 1.516e-5};
+  }
+
+  void derive_constants() {
+    const MockPlateParams& p = m_params;
+    const Fluid f = fluid(p.medium);
+    const double half = 0.5 * p.length_m;
+    m_plate_mass_kg = p.plate_density_kg_m3 * p.length_m * p.chord_m * p.thickness_m;
+    m_heave_mass_kg = m_plate_mass_kg + p.added_mass_coefficient * f.density * std::numbers::pi *
+                                            p.chord_m * p.chord_m / 4.0 * p.length_m;
+    m_inertia_kg_m2 = m_plate_mass_kg * (p.length_m * p.length_m + p.chord_m * p.chord_m) / 12.0 +
+                      p.hub_inertia_kg_m2;
+    m_heave_drag = 0.5 * f.density * p.heave_drag_coefficient * p.chord_m * p.length_m;
+    m_gyration_radius_sq = p.length_m * p.length_m / 12.0;
+    m_thrust = 0.5 * f.density * p.thrust_coefficient * p.chord_m * half * half;
+    m_form_drag =
+        0.25 * f.density * p.edge_drag_coefficient * p.thickness_m * half * half * half * half;
+    // Laminar skin friction (Blasius) on both faces of both half-plates.
+    m_skin_drag =
+        4.0 * 0.664 * f.density * std::sqrt(f.viscosity * p.chord_m) * std::pow(half, 3.5) / 3.5;
+    const double omega_n = 2.0 * std::numbers::pi * p.servo_bandwidth_hz;
+    m_kp = omega_n * omega_n;
+    m_kd = 2.0 * p.servo_damping * omega_n;
+    m_inv_inertia = 1.0 / m_inertia_kg_m2;
+    m_inv_smoothing = 1.0 / p.bearing_smoothing_rad_s;
+    m_h = 1.0 / (p.sample_rate_hz * p.substeps);
+    m_ou_decay = std::exp(-kTurbulenceStride / (p.sample_rate_hz * p.turbulence_time_s));
+    m_ou_kick = std::sqrt(1.0 - m_ou_decay * m_ou_decay);
+
+    m_info.sample_rate_hz = p.sample_rate_hz;
+    m_info.plate_mass_kg = m_plate_mass_kg;
+    m_info.lever_radius_m = p.lever_radius_m;
+    m_info.limits = p.limits;
+  }
+
+  /// Time derivatives of (z, zdot, x, Omega, E) and the load-cell force, at command c with
+  /// slope cdot, under the current turbulence.
+  struct Rates {
+    double z, v, x, omega, energy, force;
+  };
+  Rates rates(double c, double cdot, double z, double v, double omega) const noexcept {
+    const double a = m_kp * (c - z) + m_kd * (cdot - v);
+    // Quadratic drag on the relative flow: heave v plus forward speed at the span's RMS radius.
+    const double relative_speed = std::sqrt(v * v + m_gyration_radius_sq * omega * omega);
+    const double force = m_heave_mass_kg * a + m_drag_now * relative_speed * v;
+    const double abs_omega = std::abs(omega);
+    const double torque =
+        m_thrust_now * v * v - m_form_drag * omega * abs_omega -
+        m_skin_drag * omega * std::sqrt(abs_omega) -
+        m_params.bearing_coulomb_torque_n_m * std::clamp(omega * m_inv_smoothing, -1.0, 1.0) -
+        m_params.bearing_viscous_n_m_s * omega;
+    return {v, a, omega, torque * m_inv_inertia, std::abs(force * v), force};
+  }
+
+  /// The turbulent heave-drag and thrust coefficients of the current state (paper sec. 6.3).
+  void update_turbulent_coefficients() noexcept {
+    const double sigma = m_params.turbulence_intensity;
+    m_drag_now = m_heave_drag * (1.0 + sigma * m_xi_drag);
+    m_thrust_now = m_thrust * (1.0 + sigma * m_xi_thrust);
+  }
+
+  /// Advances one sample interval with the command ramping linearly from c0 to c1; adds the
+  /// heave work to *energy if given. Updates the sensed values and returns the sensed force at
+  /// the start of the interval.
+  double step(double c0, double c1, double* energy) noexcept {
+    MockPlateState& s = m_state;
+    m_sensed_z_m = m_params.z_resolution_m * std::round(s.z_m / m_params.z_resolution_m);
+    m_sensed_x_rad =
+        m_params.x_resolution_rad * std::round(s.angle_rad / m_params.x_resolution_rad);
+    const double cdot = (c1 - c0) * m_params.sample_rate_hz;
+    double force = 0.0;
+    for (int k = 0; k < m_params.substeps; ++k) {
+      const double h = m_h;
+      const double c = c0 + cdot * h * k;
+      const Rates k1 = rates(c, cdot, s.z_m, s.velocity_m_s, s.angular_speed_rad_s);
+      if (k == 0)
+        force = k1.force;
+      const Rates k2 =
+          rates(c + 0.5 * h * cdot, cdot, s.z_m + 0.5 * h * k1.z, s.velocity_m_s + 0.5 * h * k1.v,
+                s.angular_speed_rad_s + 0.5 * h * k1.omega);
+      const Rates k3 =
+          rates(c + 0.5 * h * cdot, cdot, s.z_m + 0.5 * h * k2.z, s.velocity_m_s + 0.5 * h * k2.v,
+                s.angular_speed_rad_s + 0.5 * h * k2.omega);
+      const Rates k4 = rates(c + h * cdot, cdot, s.z_m + h * k3.z, s.velocity_m_s + h * k3.v,
+                             s.angular_speed_rad_s + h * k3.omega);
+      const auto avg = [h](double a1, double a2, double a3, double a4) {
+        return h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+      };
+      s.z_m += avg(k1.z, k2.z, k3.z, k4.z);
+      s.velocity_m_s += avg(k1.v, k2.v, k3.v, k4.v);
+      s.angle_rad += avg(k1.x, k2.x, k3.x, k4.x);
+      s.angular_speed_rad_s += avg(k1.omega, k2.omega, k3.omega, k4.omega);
+      if (energy != nullptr)
+        *energy += avg(k1.energy, k2.energy, k3.energy, k4.energy);
+    }
+    s.time_s += 1.0 / m_params.sample_rate_hz;
+    // Turbulence: Ornstein-Uhlenbeck, updated exactly every kTurbulenceStride samples (its
+    // correlation time is far longer). Load-cell noise: one normal pair serves two samples.
+    if (m_step_count % kTurbulenceStride == 0 && m_params.turbulence_intensity > 0.0) {
+      const auto xi = detail::standard_normal_pair(m_rng);
+      m_xi_thrust = m_ou_decay * m_xi_thrust + m_ou_kick * xi[0];
+      m_xi_drag = m_ou_decay * m_xi_drag + m_ou_kick * xi[1];
+      update_turbulent_coefficients();
+    }
+    double noise = 0.0;
+    if (m_params.force_noise_n > 0.0) {
+      if (m_step_count % 2 == 0) {
+        const auto pair = detail::standard_normal_pair(m_rng);
+        noise = pair[0];
+        m_spare_noise = pair[1];
+      } else {
+        noise = m_spare_noise;
+      }
+    }
+    ++m_step_count;
+    return force + m_params.force_offset_n + m_params.force_noise_n * noise;
+  }
+
+  RigStatus fault_and_stop(RigFault fault) {
+    m_held_z_m = m_state.z_m;  // the actuator stops where it is, then parks
+    (void)stop();
+    return fault;
+  }
+
+  MockPlateParams m_params;
+  RigInfo m_info{};
+  Rng m_rng;
+  MockPlateState m_state{};
+  MockPlateTruth m_truth{};
+  double m_held_z_m = 0.0;
+  double m_sensed_z_m = 0.0;
+  double m_sensed_x_rad = 0.0;
+  double m_xi_thrust = 0.0;
+  double m_xi_drag = 0.0;
+  double m_spare_noise = 0.0;
+  std::uint64_t m_step_count = 0;
+  // Derived constants (docs/mock-plate.md, "Equations").
+  double m_plate_mass_kg = 0.0;
+  double m_heave_mass_kg = 0.0;
+  double m_inertia_kg_m2 = 0.0;
+  double m_heave_drag = 0.0;
+  double m_gyration_radius_sq = 0.0;
+  double m_thrust = 0.0;
+  double m_form_drag = 0.0;
+  double m_skin_drag = 0.0;
+  double m_kp = 0.0;  // servo gains omega_n^2 and 2 zeta omega_n
+  double m_kd = 0.0;
+  double m_inv_inertia = 0.0;
+  double m_inv_smoothing = 0.0;
+  double m_drag_now = 0.0;  // heave-drag and thrust factors under the current turbulence
+  double m_thrust_now = 0.0;
+  double m_h = 0.0;
+  double m_ou_decay = 0.0;
+  double m_ou_kick = 0.0;
+};
+
+static_assert(RigInterface<MockPlate>);
+
+}  // namespace wpg
