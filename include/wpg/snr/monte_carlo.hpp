@@ -187,39 +187,46 @@ requires std::copy_constructible<S> && std::copy_constructible<Cost> && std::inv
   }
 
   const double noise_std = params.noise_std;
-  auto run_batch = [&](std::size_t k, Vector<Dim>& z, Vector<Dim>& w) {
+  // One batch. Everything the loop touches is a local of this frame (copies of w0 and the
+  // direction, a local sum) so the compiler can keep it in registers: the batch record is
+  // written once at the end.
+  auto run_batch = [&](std::size_t k) {
     S s = sampler;
     Cost c = cost;
     Rng rng = streams[k];
     const detail::NormalZiggurat& normal = detail::normal_ziggurat();
-    detail::SnrBatch<Dim>& out = batches[k];
+    const Vector<Dim> center = w0;
+    const Vector<Dim> along_unit = direction;
+    Vector<Dim> z(dim);
+    Vector<Dim> w(dim);
+    Vector<Dim> mean_sum = Vector<Dim>::Zero(dim);
     double parallel = 0.0;
     double perpendicular = 0.0;
-    for (std::uint64_t i = 0; i < out.count; ++i) {
+    const std::uint64_t count = batches[k].count;
+    for (std::uint64_t i = 0; i < count; ++i) {
       s.draw(rng, z);
-      w.noalias() = w0 + z;
+      w.noalias() = center + z;
       double y = static_cast<double>(c(std::as_const(w))) - baseline;
       if (noise_std > 0.0)
         y += noise_std * detail::standard_normal(rng, normal);
-      const double along = direction.dot(z);
+      const double along = along_unit.dot(z);
       const double y2 = y * y;
       parallel += y2 * along * along;
       perpendicular += y2 * (z.squaredNorm() - along * along);
-      out.mean_sum.noalias() += y * z;
+      mean_sum.noalias() += y * z;
     }
-    out.parallel = parallel;
-    out.perpendicular = perpendicular;
+    batches[k].parallel = parallel;
+    batches[k].perpendicular = perpendicular;
+    batches[k].mean_sum = mean_sum;
   };
 
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::mutex error_mutex;
   auto worker = [&] {
-    Vector<Dim> z(dim);
-    Vector<Dim> w(dim);
     for (std::size_t k = next++; k < batch_count; k = next++) {
       try {
-        run_batch(k, z, w);
+        run_batch(k);
       } catch (...) {
         const std::lock_guard lock(error_mutex);
         if (!error)
