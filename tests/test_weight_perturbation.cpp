@@ -138,6 +138,25 @@ TEST(WeightPerturbation, AskIsIdempotentUntilTell) {
   EXPECT_EQ(rng, after_first);  // no draw on the repeated ask
 }
 
+TEST(WeightPerturbation, DiscardDropsThePendingCandidateOnly) {
+  wpg::WeightPerturbation<wpg::ShellSampler<kN>, wpg::EvaluatedBaseline> wp(
+      V::Constant(1.0), wpg::ShellSampler<kN>(0.1));
+  wpg::Rng rng(12);
+  EXPECT_EQ(wp.ask(rng), wp.parameters());
+  wp.discard();  // the measurement of w failed: it is asked for again
+  EXPECT_EQ(wp.ask(rng), wp.parameters());
+  wp.tell(1.0);
+  const V first = wp.ask(rng);
+  wp.discard();  // the perturbed trial failed: a fresh z, the same centre value
+  const V second = wp.ask(rng);
+  EXPECT_NE(first, second);
+  EXPECT_EQ(wp.updates(), 0u);
+  EXPECT_EQ(wp.trials(), 1u);
+  wp.tell(2.0);
+  EXPECT_EQ(wp.last_baseline(), 1.0);
+  EXPECT_EQ(wp.updates(), 1u);
+}
+
 TEST(WeightPerturbation, StepCapAndBoxBoundsAreEnforced) {
   const Quadratic cost;
   const V lower = V::Constant(-0.5), upper = V::Constant(0.4);

@@ -185,6 +185,12 @@ class WeightPerturbation {
     m_pending = Pending::None;
   }
 
+  /// Drops the pending candidate without an update, for a trial that produced no usable value
+  /// (a stroke rejected by a safety check, a NaN reward from a broken sensor). The next ask()
+  /// draws a fresh perturbation; with an evaluating baseline, a dropped measurement of w is asked
+  /// for again. Nothing else changes.
+  void discard() noexcept { m_pending = Pending::None; }
+
   /// The current parameters w.
   const VectorType& parameters() const noexcept { return m_w; }
   /// The most recent perturbation z (pending, or used by the last update).
