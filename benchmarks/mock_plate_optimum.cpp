@@ -6,9 +6,11 @@
 //   mock_plate_optimum --out docs/figures/mock_plate_optimum.csv
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numeric>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -116,6 +118,39 @@ Parameters nelder_mead(const wpg::SymmetricStroke& stroke, const Parameters& x0,
   return x[static_cast<std::size_t>(std::min_element(f.begin(), f.end()) - f.begin())];
 }
 
+/// Spread of one-flap rewards of stroke w on the default (noisy) plate, in online operation: 2000
+/// consecutive one-period trials after 10 settling periods.
+void print_one_flap_statistics(const wpg::SymmetricStroke& stroke, const char* name,
+                               const Parameters& w) {
+  constexpr int kFlaps = 2000;
+  wpg::MockPlate plate;
+  std::vector<double> setpoints;
+  const auto z = stroke.waveform(w);
+  wpg::sample_trajectory(z, z.period(), plate.info(), setpoints);
+  wpg::StrokeRecord record;
+  std::vector<double> reward(kFlaps);
+  if (!plate.run(setpoints, {.period_s = z.period(), .periods = 1, .settling_periods = 10}, record))
+    throw std::runtime_error("settling run faulted");
+  for (double& r : reward) {
+    if (!plate.run(setpoints, {.period_s = z.period(), .periods = 1, .settling_periods = 0},
+                   record))
+      throw std::runtime_error("run faulted");
+    r = plate.truth().reward;
+  }
+  const double mean = std::accumulate(reward.begin(), reward.end(), 0.0) / kFlaps;
+  double var = 0.0;
+  double lag1 = 0.0;
+  for (int i = 0; i < kFlaps; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    var += (reward[k] - mean) * (reward[k] - mean);
+    if (i > 0)
+      lag1 += (reward[k] - mean) * (reward[k - 1] - mean);
+  }
+  std::printf("one-flap rewards, %-8s: mean %.4f  sd %.4f  CV %.4f  lag-1 autocorrelation %.3f\n",
+              name, mean, std::sqrt(var / (kFlaps - 1)), std::sqrt(var / (kFlaps - 1)) / mean,
+              lag1 / var);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -161,5 +196,8 @@ int main(int argc, char** argv) {
   }
   write("optimum", best);
   std::printf("wrote %s\n", out.c_str());
+  for (const auto& [name, w] : presets)
+    print_one_flap_statistics(stroke, name, w);
+  print_one_flap_statistics(stroke, "optimum", best);
   return 0;
 }
