@@ -13,12 +13,14 @@ Usage (Debian's python3-numpy and python3-scipy):
   /usr/bin/python3 benchmarks/reward_reference.py [--bench build/release/benchmarks/bench_reward]
 
 With --bench it also runs the C++ benchmark in the same session, checks that both compute the
-same reward, and prints the time ratio numpy / C++.
+same reward, and prints the time ratio numpy / C++. Both sides report CPU time per call, the
+minimum over 7 repetitions.
 """
 import argparse
 import json
 import math
 import subprocess
+import time
 import timeit
 
 import numpy as np
@@ -65,7 +67,9 @@ def reward(z, x, f, period_s=1.0):
 
 
 def time_per_call_us(fn, repeats=7):
-    timer = timeit.Timer(fn)
+    """CPU time per call (the minimum over repeats), comparable with Google Benchmark's CPU
+    time on a machine shared with other work."""
+    timer = timeit.Timer(fn, timer=time.process_time)
     number, _ = timer.autorange()
     return min(timer.repeat(repeat=repeats, number=number)) / number * 1e6
 
@@ -89,16 +93,16 @@ def main():
     args = parser.parse_args()
     print(f"numpy {np.__version__}, scipy {scipy.__version__}")
     cpp = run_cpp(args.bench) if args.bench else {}
-    print(f"{'record':>10} {'numpy/scipy [us]':>17} {'C++ [us]':>9} {'ratio':>6}  reward")
+    print(f"{'record':>10} {'numpy/scipy [us CPU]':>21} {'C++ [us CPU]':>13} {'ratio':>6}  reward")
     for periods in (1, 10):
         z, x, f = one_flap_record(periods)
         py_us = time_per_call_us(lambda: reward(z, x, f))
         r = reward(z, x, f)
-        line = f"{periods:>8} s {py_us:>17.1f}"
+        line = f"{periods:>8} s {py_us:>21.1f}"
         if periods in cpp:
             cpp_us, cpp_reward = cpp[periods]
             agree = abs(cpp_reward / r - 1.0)
-            line += f" {cpp_us:>9.1f} {py_us / cpp_us:>6.1f}  {r:.6f} (C++ {cpp_reward:.6f})"
+            line += f" {cpp_us:>13.1f} {py_us / cpp_us:>6.1f}  {r:.6f} (C++ {cpp_reward:.6f})"
             if agree > 1e-5:
                 raise SystemExit(f"rewards disagree by {agree:.2e}: {r} against {cpp_reward}")
         else:
