@@ -9,11 +9,13 @@
 #include <new>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
+#include <wpg/rig/mock_plate.hpp>
 
 // Counts operator-new allocations; Eigen's own (malloc) are caught by EIGEN_RUNTIME_NO_MALLOC.
 namespace {
@@ -257,6 +259,29 @@ TEST(CostOfTransport, QuantisedNoisyOneFlapTrialsStayWithinTheDocumentedToleranc
   const double mean = sum / trials;
   const double se = std::sqrt((sum_sq / trials - mean * mean) / (trials - 1));
   EXPECT_LT(std::abs(mean), 5.0 * se + 1e-4);
+}
+
+TEST(CostOfTransport, AgreesWithMockPlateGroundTruth) {
+  // MockPlate integrates |F_z ż| and the rotation inside its model, free of sensor noise; the
+  // reward from its sensed record must match that truth within the documented 1 %.
+  wpg::MockPlate plate;
+  const wpg::RigInfo& info = plate.info();
+  std::vector<double> setpoints(1000);
+  for (std::size_t i = 0; i < setpoints.size(); ++i) {
+    setpoints[i] = 0.03 * std::sin(2.0 * kPi * static_cast<double>(i) / 1000.0);
+  }
+  CostOfTransport cot({.mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m});
+  StrokeRecord record;
+  for (int run = 0; run < 4; ++run) {
+    const wpg::RunRequest request{
+        .period_s = 1.0, .periods = run < 2 ? 1 : 3, .settling_periods = run == 0 ? 10 : 0};
+    ASSERT_TRUE(plate.run(setpoints, request, record).ok()) << run;
+    const wpg::MockPlateTruth& truth = plate.truth();
+    const auto& b = cot.evaluate(record);
+    EXPECT_NEAR(b.energy_j / truth.energy_j, 1.0, 0.01) << run;
+    EXPECT_NEAR(b.distance_m / (info.lever_radius_m * truth.distance_rad), 1.0, 0.01) << run;
+    EXPECT_NEAR(b.reward() / truth.reward, 1.0, 0.01) << run;
+  }
 }
 
 TEST(CostOfTransport, ZeroTravelGivesZeroRewardAndBackwardTravelANegativeOne) {
