@@ -275,7 +275,8 @@ class MockPlate {
   /// holds it there. Never fails on the mock.
   RigStatus stop() {
     const double z0 = m_held_z_m;
-    const auto steps = static_cast<std::size_t>(std::lround(kParkTime_s * m_info.sample_rate_hz));
+    const auto steps =
+        static_cast<std::size_t>(std::max(1L, std::lround(kParkTime_s * m_info.sample_rate_hz)));
     const auto ramp = [&](std::size_t i) {
       const double s = static_cast<double>(std::min(i, steps)) / static_cast<double>(steps);
       return z0 * 0.5 * (1.0 + std::cos(std::numbers::pi * s));
