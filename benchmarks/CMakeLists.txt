@@ -20,3 +20,7 @@ endforeach()
 find_package(CLI11 CONFIG REQUIRED)
 add_executable(wpg-snr-curves snr_curves.cpp)
 target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11 Threads::Threads)
+
+# reward_signals: the CSV behind docs/figures/reward_signals.png (docs/reward.md).
+add_executable(reward_signals reward_signals.cpp)
+target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)

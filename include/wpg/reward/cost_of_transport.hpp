@@ -44,7 +44,9 @@ struct CostOfTransportParams {
   double lowpass_cutoff_hz = 20.0;
   /// Butterworth order of each pass of the low-pass, in [1, 8].
   int lowpass_order = 4;
-  /// Number of leading periods discarded while the rig settles (they still pad the filter).
+  /// Number of leading periods of the record discarded while the rig settles (they still pad
+  /// the filter). Rigs that play settling periods without recording them (RunRequest's
+  /// settling_periods) need 0 here.
   int settling_periods = 0;
   /// Removal of the static force.
   TareMode tare = TareMode::MeanOverPeriods;
@@ -83,6 +85,7 @@ enum class CostOfTransportStatus {
 /// The result of CostOfTransport::evaluate(): totals over the integrated periods, and the same
 /// per period.
 struct CostOfTransportBreakdown {
+  /// Ok, or NoEnergy when E <= energy_floor_j.
   CostOfTransportStatus status = CostOfTransportStatus::NoEnergy;
   /// E = ∫ |F_z ż| dt over the whole periods [J], the numerator of eq. (1).
   double energy_j = 0.0;
@@ -92,7 +95,7 @@ struct CostOfTransportBreakdown {
   double weight_n = 0.0;
   /// The force subtracted from F_z by the tare [N] (0 for TareMode::None).
   double tare_force_n = 0.0;
-  /// Start and end of the integrated periods [s].
+  /// The integrated periods: start [s], period [s] and count K.
   PeriodWindow window;
   /// E per period [J], window.periods values.
   Eigen::VectorXd period_energy_j;
@@ -139,7 +142,8 @@ class CostOfTransport {
 
   const Params& params() const noexcept { return m_params; }
 
-  /// Evaluates a record; the result stays valid until the next call. Throws InvalidArgument for
+  /// Evaluates a record; the result stays valid until the next call (after a throw, breakdown()
+  /// is unspecified until the next successful call). Throws InvalidArgument for
   /// a malformed record (StrokeRecord::validate()), a record shorter than settling_periods + 1
   /// periods, or one the filter cannot take (non-uniform times, cutoff >= f_s / 2).
   const CostOfTransportBreakdown& evaluate(const StrokeRecord& record) {
