@@ -472,3 +472,29 @@ TEST(MockPlate, FaultsAreValuesAndTheRigParksSafely) {
   // Recoverable: after stop() the same trajectory runs again once the limit allows it.
   EXPECT_TRUE(strict.stop().ok());
 }
+
+TEST(MockPlate, SavedStateResumesBitForBit) {
+  wpg::MockPlate plate;
+  wpg::StrokeRecord record;
+  const auto setpoints = stroke_setpoints(plate, wpg::SymmetricStroke::sine());
+  run_ok(plate, setpoints, 1.0, 1, 3, record);
+  std::stringstream state;
+  plate.save(state);
+  wpg::StrokeRecord straight, resumed;
+  run_ok(plate, setpoints, 1.0, 2, 0, straight);
+  wpg::MockPlate other;  // same parameters, different history
+  run_ok(other, setpoints, 1.0, 1, 0, resumed);
+  other.load(state);
+  run_ok(other, setpoints, 1.0, 2, 0, resumed);
+  EXPECT_EQ(straight.force_n, resumed.force_n);
+  EXPECT_EQ(straight.x_rad, resumed.x_rad);
+  EXPECT_EQ(straight.start_time_s, resumed.start_time_s);
+  EXPECT_EQ(plate.truth().reward, other.truth().reward);
+
+  std::stringstream corrupt("wpg.mock_plate 1\ntime_s oops\n");
+  const wpg::MockPlateState before = other.state();
+  EXPECT_THROW(other.load(corrupt), wpg::FormatError);
+  EXPECT_EQ(other.state().time_s, before.time_s);
+  std::stringstream foreign("wpg.weight_perturbation 1\n");
+  EXPECT_THROW(other.load(foreign), wpg::FormatError);
+}

@@ -8,12 +8,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <istream>
 #include <numbers>
+#include <ostream>
 #include <span>
 #include <string>
 
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
+#include <wpg/detail/text_io.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
 
@@ -197,6 +200,60 @@ class MockPlate {
     m_xi_thrust = xi[0];
     m_xi_drag = xi[1];
     update_turbulent_coefficients();
+  }
+
+  /// Writes the plate's complete evolving state (motion, turbulence, clock, generator) as exact
+  /// text, so that a checkpointed simulated run resumes bit for bit (Learner's CheckpointableRig).
+  /// The parameters are not included: load() into a plate built with the same parameters.
+  void save(std::ostream& os) const {
+    os << "wpg.mock_plate 1\n";
+    detail::write_scalar(os, "time_s", m_state.time_s);
+    detail::write_scalar(os, "z_m", m_state.z_m);
+    detail::write_scalar(os, "velocity_m_s", m_state.velocity_m_s);
+    detail::write_scalar(os, "angle_rad", m_state.angle_rad);
+    detail::write_scalar(os, "angular_speed_rad_s", m_state.angular_speed_rad_s);
+    detail::write_scalar(os, "held_z_m", m_held_z_m);
+    detail::write_scalar(os, "xi_thrust", m_xi_thrust);
+    detail::write_scalar(os, "xi_drag", m_xi_drag);
+    detail::write_scalar(os, "spare_noise", m_spare_noise);
+    detail::write_count(os, "steps", m_step_count);
+    os << "rng " << m_rng << '\n';
+  }
+
+  /// Restores a state written by save(). Throws FormatError on corrupt or foreign text, leaving
+  /// the plate unchanged.
+  void load(std::istream& is) {
+    MockPlate next = *this;
+    if (detail::read_count_field(is, "wpg.mock_plate") != 1)
+      throw FormatError("state: unsupported wpg.mock_plate version");
+    next.m_state.time_s = detail::read_scalar(is, "time_s");
+    next.m_state.z_m = detail::read_scalar(is, "z_m");
+    next.m_state.velocity_m_s = detail::read_scalar(is, "velocity_m_s");
+    next.m_state.angle_rad = detail::read_scalar(is, "angle_rad");
+    next.m_state.angular_speed_rad_s = detail::read_scalar(is, "angular_speed_rad_s");
+    next.m_held_z_m = detail::read_scalar(is, "held_z_m");
+    next.m_xi_thrust = detail::read_scalar(is, "xi_thrust");
+    next.m_xi_drag = detail::read_scalar(is, "xi_drag");
+    next.m_spare_noise = detail::read_scalar(is, "spare_noise");
+    next.m_step_count = detail::read_count_field(is, "steps");
+    detail::expect_key(is, "rng");
+    if (!(is >> next.m_rng))
+      throw FormatError("state: wpg.mock_plate holds a corrupt generator state");
+    const double fields[] = {next.m_state.time_s,
+                             next.m_state.z_m,
+                             next.m_state.velocity_m_s,
+                             next.m_state.angle_rad,
+                             next.m_state.angular_speed_rad_s,
+                             next.m_held_z_m,
+                             next.m_xi_thrust,
+                             next.m_xi_drag,
+                             next.m_spare_noise};
+    for (double v : fields) {
+      if (!std::isfinite(v))
+        throw FormatError("state: wpg.mock_plate holds a non-finite value");
+    }
+    next.update_turbulent_coefficients();
+    *this = next;
   }
 
   /// Sets the rotation speed, as an experimenter's hand does before a spin-down (paper Fig. 2).
