@@ -357,10 +357,11 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
   non_monotone.time_s.resize(good.size());
   for (Index i = 0; i < good.size(); ++i)
     non_monotone.time_s(i) = good.time(i);
-  non_monotone.time_s(100) = non_monotone.time_s(99);
+  // 101/1024 s: exactly representable, so the message reads the same in any number format.
+  non_monotone.time_s(99) = 0.0986328125;
+  non_monotone.time_s(100) = 0.0986328125;
   EXPECT_EQ(message_of([&] { cot.evaluate(non_monotone); }),
-            "StrokeRecord: time_s[100] must be > time_s[99] = 0.099000000000000005 (got "
-            "0.099000000000000005)");
+            "StrokeRecord: time_s[100] must be > time_s[99] = 0.0986328125 (got 0.0986328125)");
 
   StrokeRecord irregular = good;
   irregular.time_s.resize(good.size());
@@ -385,8 +386,8 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
 TEST(CostOfTransport, BadParametersGiveClearErrors) {
   EXPECT_EQ(message_of([] { CostOfTransport({.mass_kg = 0.0}); }),
             "CostOfTransport: mass_kg must be finite and > 0 (got 0)");
-  EXPECT_EQ(message_of([] { CostOfTransport({.lever_radius_m = -0.36}); }),
-            "CostOfTransport: lever_radius_m must be finite and > 0 (got -0.35999999999999999)");
+  EXPECT_EQ(message_of([] { CostOfTransport({.lever_radius_m = -0.5}); }),
+            "CostOfTransport: lever_radius_m must be finite and > 0 (got -0.5)");
   EXPECT_EQ(message_of([] { CostOfTransport({.lowpass_cutoff_hz = -1.0}); }),
             "CostOfTransport: lowpass_cutoff_hz must be finite and >= 0 (got -1)");
   EXPECT_EQ(message_of([] { CostOfTransport({.lowpass_order = 9}); }),
