@@ -19,20 +19,28 @@ echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
 /usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" <<'PY'
 import json, sys
-cpp = {b["run_name"]: b for b in json.load(open(sys.argv[1]))["benchmarks"]
-       if b.get("aggregate_name") == "median"}
+runs = json.load(open(sys.argv[1]))["benchmarks"]
+cpp = {b["run_name"]: b for b in runs if b.get("aggregate_name") == "median"}
 ref = json.load(open(sys.argv[2]))
-rate = lambda name: cpp[name]["samples_per_s"] / 1e6
-print("| workload | numpy [M/s] | wpg 1 thread [M/s] | wpg 2 threads [M/s] | 2-thread speed-up |"
-      " wpg 1 thread / numpy | fused limit [M/s] | wpg / limit | RNG words only [M/s] |")
+samples = 1 << 20  # per benchmark iteration (bench_snr.cpp, kSamples)
+scale = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}
+def rate(name, clock):  # M samples/s from the median time of one iteration
+    b = cpp[name]
+    return samples / (b[clock] * scale[b["time_unit"]]) / 1e6
+print("1 thread and numpy: per CPU second (robust to load); 2 threads: per wall-clock second.")
+print("| workload | numpy [M/s] | wpg 1 thread [M/s] | wpg / numpy | wpg 2 threads [M/s] |"
+      " 2 threads / 1 (wall) | fused limit [M/s] | wpg / limit | RNG words only [M/s] |")
 print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
 for n in (2, 5):
     for s in ("shell", "gaussian"):
-        one = rate(f"MonteCarlo/{s}/N:{n}/threads:1/real_time")
-        two = rate(f"MonteCarlo/{s}/N:{n}/threads:2/real_time")
-        lim = rate(f"Limit/fused/{s}/N:{n}")
-        words = rate(f"Limit/rng_words/N:{n}")
-        np_rate = ref[f"{s}/N:{n}"]["samples_per_s"] / 1e6
-        print(f"| {s}, N = {n} | {np_rate:.2f} | {one:.1f} | {two:.1f} | {two / one:.2f}x |"
-              f" {one / np_rate:.1f}x | {lim:.1f} | {one / lim:.0%} | {words:.0f} |")
+        one = f"MonteCarlo/{s}/N:{n}/threads:1/real_time"
+        two = f"MonteCarlo/{s}/N:{n}/threads:2/real_time"
+        one_cpu = rate(one, "cpu_time")
+        speedup = rate(two, "real_time") / rate(one, "real_time")
+        lim = rate(f"Limit/fused/{s}/N:{n}", "cpu_time")
+        words = rate(f"Limit/rng_words/N:{n}", "cpu_time")
+        np_rate = ref[f"{s}/N:{n}"]["samples_per_cpu_s"] / 1e6
+        print(f"| {s}, N = {n} | {np_rate:.2f} | {one_cpu:.1f} | {one_cpu / np_rate:.1f}x |"
+              f" {rate(two, 'real_time'):.1f} | {speedup:.2f}x | {lim:.1f} | {one_cpu / lim:.0%} |"
+              f" {words:.0f} |")
 PY

@@ -5,7 +5,7 @@ Same estimator and workload as benchmarks/bench_snr.cpp: the bowl J(w) = |w|^2 (
 w0 = (1, 0, ...), additive noise of variance 0.3, RMS magnitude 0.8, baseline J(w0), 2^20
 samples in 64 batches, jackknife over the batch sums. numpy works batch by batch (16384 samples,
 which keeps the arrays in cache) and draws with its default PCG64 + ziggurat generator.
-Prints JSON: samples per second and the SNR for shell and Gaussian, N = 2 and 5.
+Prints JSON: samples per wall-clock and per CPU second (best of 5) and the SNR for shell and Gaussian, N = 2 and 5.
 """
 import json
 import os
@@ -67,12 +67,15 @@ def main():
     for n in (2, 5):
         for name, shell in (("shell", True), ("gaussian", False)):
             monte_carlo(shell, n, rng, samples=1 << 16)  # warm-up
-            best = float("inf")
+            best_wall = best_cpu = float("inf")
             for _ in range(5):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 snr, se = monte_carlo(shell, n, rng)
-                best = min(best, time.perf_counter() - t0)
-            out[f"{name}/N:{n}"] = {"samples_per_s": SAMPLES / best, "snr": snr, "snr_se": se}
+                best_wall = min(best_wall, time.perf_counter() - t0)
+                best_cpu = min(best_cpu, time.process_time() - c0)
+            out[f"{name}/N:{n}"] = {"samples_per_s": SAMPLES / best_wall,
+                                    "samples_per_cpu_s": SAMPLES / best_cpu,
+                                    "snr": snr, "snr_se": se}
     json.dump(out, sys.stdout, indent=1)
     print()
 
