@@ -124,6 +124,8 @@ TEST(MockPlate, InfoDescribesThePapersPlate) {
   EXPECT_EQ(plate.info().sample_rate_hz, 1000.0);
   EXPECT_EQ(plate.info().samples_per_period(1.0), 1000u);
   EXPECT_EQ(plate.info().samples_per_period(0.0015), 0u);  // 1.5 samples
+  EXPECT_EQ(plate.info().samples_per_period(1e300), 0u);
+  EXPECT_EQ(plate.info().samples_per_period(std::nan("")), 0u);
 }
 
 // --- bad input -----------------------------------------------------------------------------

@@ -72,11 +72,11 @@ struct RigInfo {
   RigLimits limits{};
 
   /// Number of setpoints in one period of `period_s`, or 0 if the period is not a whole number of
-  /// samples (to 1e-9 relative).
+  /// samples (to 1e-9 relative) between 1 and 2^40.
   std::size_t samples_per_period(double period_s) const noexcept {
     const double n = period_s * sample_rate_hz;
     const double rounded = std::round(n);
-    return rounded >= 1.0 && std::abs(n - rounded) <= 1e-9 * rounded
+    return rounded >= 1.0 && rounded <= 0x1p40 && std::abs(n - rounded) <= 1e-9 * rounded
                ? static_cast<std::size_t>(rounded)
                : 0;
   }
