@@ -10,6 +10,7 @@ option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors in wpg's own targets" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+include(GNUInstallDirs)
 
 add_library(wpg INTERFACE)
 add_library(wpg::wpg ALIAS wpg)
@@ -44,7 +45,6 @@ if(WPG_BUILD_EXAMPLES)
 endif()
 
 if(WPG_INSTALL)
-  include(GNUInstallDirs)
   include(CMakePackageConfigHelpers)
   set(WPG_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/wpg)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
