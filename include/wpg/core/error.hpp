@@ -6,11 +6,13 @@
 /// stroke) are reported in values, not thrown.
 #pragma once
 
+#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <wpg/core/types.hpp>
 
@@ -28,6 +30,12 @@ class FormatError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A file could not be created, read or written. The message names the file and the reason.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A call came in the wrong order, for example `tell()` without a pending `ask()`.
 class LogicError : public std::logic_error {
  public:
@@ -36,13 +44,19 @@ class LogicError : public std::logic_error {
 
 namespace detail {
 
-/// Formats a value the way error messages print it: shortest text that round-trips.
+/// Formats a value the way error messages print it; a double in the shortest text that parses
+/// back to it (0.3, not 0.29999999999999999).
 template <class T>
 std::string to_text(const T& value) {
-  std::ostringstream os;
-  os.precision(17);
-  os << value;
-  return os.str();
+  if constexpr (std::is_floating_point_v<T>) {
+    char buffer[32];
+    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+    return std::string(buffer, result.ptr);
+  } else {
+    std::ostringstream os;
+    os << value;
+    return os.str();
+  }
 }
 
 /// Throws InvalidArgument "<component>: <field> must be <requirement> (got <value>)".
