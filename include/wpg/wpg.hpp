@@ -6,8 +6,10 @@
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
+#include <wpg/learning/learner.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/periodic_cubic_spline.hpp>
+#include <wpg/policy/safety_envelope.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/reward/lowpass.hpp>

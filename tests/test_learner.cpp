@@ -1,0 +1,243 @@
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "analytic_rig.hpp"
+#include <wpg/wpg.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using wpg::testing::AnalyticRig;
+using Optimizer = wpg::ShellWeightPerturbation<5>;
+using Learner = wpg::Learner<AnalyticRig, Optimizer>;
+
+const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
+
+Optimizer make_optimizer() {
+  const auto w0 = wpg::SymmetricStroke::square();
+  return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
+                   {.learning_rate = 0.05, .goal = wpg::Goal::Maximize, .fixed_norm = w0.norm()});
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() /
+           ("wpg_learner_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines(const fs::path& p) {
+  std::vector<std::string> out;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);)
+    out.push_back(line);
+  return out;
+}
+
+TEST(Learner, LearnsTowardsTheTriangleOnTheAnalyticRig) {
+  AnalyticRig rig;
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 300});
+  const double start = rig.reward_of(kStroke.waveform(wpg::SymmetricStroke::square()));
+  const double best = rig.reward_of(kStroke.waveform(wpg::SymmetricStroke::triangle()));
+  const auto summary = learner.run();
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.trials, 300u);
+  EXPECT_EQ(summary.ok, 300u);
+  const double end = rig.reward_of(kStroke.waveform(learner.optimizer().parameters()));
+  // The measured reward tracks the closed form, and learning closes most of the gap.
+  EXPECT_NEAR(learner.last_result().reward, end, 0.05 * end);
+  EXPECT_GT(end, start + 0.8 * (best - start))
+      << start << " -> " << end << " (best " << best << ")";
+}
+
+TEST(Learner, WritesOneFlushedRowPerTrial) {
+  TempDir dir;
+  AnalyticRig rig;
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 20});
+  learner.set_log(dir.path / "log.csv");
+  std::size_t rows_seen_in_callback = 0;
+  learner.run([&](const wpg::TrialResult& r) {
+    rows_seen_in_callback = lines(dir.path / "log.csv").size() - 1;
+    EXPECT_EQ(rows_seen_in_callback, r.trial);  // flushed before the callback
+    return true;
+  });
+  const auto rows = lines(dir.path / "log.csv");
+  ASSERT_EQ(rows.size(), 21u);
+  EXPECT_EQ(rows[0], Learner::log_header());
+  EXPECT_EQ(rows[0].substr(0, 54), "trial,reward,baseline,w1,w2,w3,w4,w5,z1,z2,z3,z4,z5,st");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].substr(0, rows[i].find(',')), std::to_string(i));
+    EXPECT_EQ(std::count(rows[i].begin(), rows[i].end(), ','), 16);
+    EXPECT_NE(rows[i].find(",ok,"), std::string::npos);
+  }
+}
+
+// Resume: a run stopped at trial 70 (with the log one row ahead of the checkpoint and a torn
+// line, as a kill between the two writes leaves it) and resumed gives the same log and the same
+// final parameters, bit for bit, as a run that never stopped.
+TEST(Learner, ResumedRunIsBitIdenticalToAnUninterruptedOne) {
+  TempDir dir;
+  const wpg::LearnerParams params{.trials = 150, .config = "test-config"};
+  AnalyticRig rig_a;
+  Learner uninterrupted(rig_a, kStroke, make_optimizer(), params);
+  uninterrupted.set_log(dir.path / "a.csv");
+  uninterrupted.set_checkpoint(dir.path / "a.ckpt");
+  uninterrupted.run();
+
+  {
+    AnalyticRig rig_b;
+    Learner first(rig_b, kStroke, make_optimizer(), params);
+    first.set_log(dir.path / "b.csv");
+    first.set_checkpoint(dir.path / "b.ckpt");
+    const auto summary = first.run([](const wpg::TrialResult& r) { return r.trial < 70; });
+    EXPECT_EQ(summary.reason, wpg::StopReason::callback);
+    EXPECT_EQ(summary.trials, 70u);
+  }
+  {
+    std::ofstream torn(dir.path / "b.csv", std::ios::app);
+    torn << "71,0.1,0.1,1,1,1\n72,0.2";  // rows the checkpoint never saw
+  }
+  AnalyticRig rig_c;  // a fresh process: the rig's state comes from the checkpoint
+  Learner resumed(rig_c, kStroke, make_optimizer(), params);
+  resumed.set_log(dir.path / "b.csv");
+  resumed.set_checkpoint(dir.path / "b.ckpt");
+  resumed.resume();
+  EXPECT_EQ(resumed.trials_done(), 70u);
+  const auto summary = resumed.run();
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.trials, 150u);
+  EXPECT_EQ(read(dir.path / "b.csv"), read(dir.path / "a.csv"));
+  EXPECT_EQ(read(dir.path / "b.ckpt"), read(dir.path / "a.ckpt"));
+  EXPECT_EQ(resumed.optimizer().parameters(), uninterrupted.optimizer().parameters());
+}
+
+TEST(Learner, RefusesToResumeADifferentRunOrClobberALog) {
+  TempDir dir;
+  AnalyticRig rig;
+  {
+    Learner learner(rig, kStroke, make_optimizer(), {.trials = 5, .config = "eta=4"});
+    learner.set_log(dir.path / "log.csv");
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    learner.run();
+  }
+  const std::string log_before = read(dir.path / "log.csv");
+  Learner again(rig, kStroke, make_optimizer(), {.trials = 5, .config = "eta=4"});
+  again.set_log(dir.path / "log.csv");
+  EXPECT_THROW(again.run(), wpg::IoError);
+  EXPECT_EQ(read(dir.path / "log.csv"), log_before);
+
+  Learner other(rig, kStroke, make_optimizer(), {.trials = 5, .config = "eta=8"});
+  other.set_checkpoint(dir.path / "run.ckpt");
+  try {
+    other.resume();
+    FAIL() << "expected FormatError";
+  } catch (const wpg::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("configured as 'eta=4', not 'eta=8'"), std::string::npos);
+  }
+  Learner missing(rig, kStroke, make_optimizer(), {.trials = 5});
+  missing.set_checkpoint(dir.path / "nope.ckpt");
+  EXPECT_THROW(missing.resume(), wpg::IoError);
+}
+
+TEST(Learner, StrokeBeyondTheEnvelopeIsRejectedBeforeTheRig) {
+  TempDir dir;
+  AnalyticRig rig;
+  // The square's peak speed is 0.42 m/s, the sine's 0.19 m/s: this envelope rejects the start.
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 30}, {}, {.max_velocity_m_s = 0.3});
+  learner.set_log(dir.path / "log.csv");
+  const auto summary = learner.run();
+  EXPECT_EQ(summary.rejected, 30u);
+  EXPECT_EQ(rig.m_runs, 0);  // nothing reached the rig
+  EXPECT_EQ(learner.optimizer().parameters(), make_optimizer().parameters());
+  const auto rows = lines(dir.path / "log.csv");
+  ASSERT_EQ(rows.size(), 31u);
+  EXPECT_NE(rows[1].find(",rejected,"), std::string::npos);
+  EXPECT_NE(rows[1].find("peak |z'| 0.4"), std::string::npos);
+  EXPECT_NE(rows[1].find("exceeds the limit 0.3"), std::string::npos);
+}
+
+TEST(Learner, BrokenSamplesAndRecoverableFaultsAreLoggedAndSkipped) {
+  TempDir dir;
+  AnalyticRig rig;
+  rig.m_broken_sample_at = {3, 7};
+  rig.m_recoverable_at = {5};
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 10});
+  learner.set_log(dir.path / "log.csv");
+  std::vector<Optimizer::VectorType> w;
+  const auto summary = learner.run([&](const wpg::TrialResult& r) {
+    w.push_back(r.w);
+    return true;
+  });
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.ok, 7u);
+  EXPECT_EQ(summary.invalid, 2u);
+  EXPECT_EQ(summary.faults, 1u);
+  const auto rows = lines(dir.path / "log.csv");
+  EXPECT_NE(rows[3].find(",invalid_measurement,"), std::string::npos);
+  EXPECT_NE(rows[3].find("force_n["), std::string::npos);  // names the bad sample
+  EXPECT_NE(rows[5].find(",rig_fault,"), std::string::npos);
+  EXPECT_NE(rows[5].find("timeout: injected timeout"), std::string::npos);
+  // Skipped trials never move w.
+  EXPECT_EQ(w[2], w[1]);
+  EXPECT_EQ(w[4], w[3]);
+  EXPECT_EQ(w[6], w[5]);
+  EXPECT_NE(w[1], w[0]);
+}
+
+TEST(Learner, UnrecoverableFaultStopsWithAConsistentCheckpoint) {
+  TempDir dir;
+  const wpg::LearnerParams params{.trials = 12};
+  AnalyticRig rig;
+  rig.m_unrecoverable_at = {6};
+  {
+    Learner learner(rig, kStroke, make_optimizer(), params);
+    learner.set_log(dir.path / "log.csv");
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    const auto summary = learner.run();
+    EXPECT_EQ(summary.reason, wpg::StopReason::rig_fault);
+    ASSERT_TRUE(summary.fault.has_value());
+    EXPECT_EQ(summary.fault->code, wpg::RigFaultCode::emergency_stop);
+    EXPECT_EQ(summary.trials, 6u);
+    EXPECT_GE(rig.m_stops, 1);  // brought to rest
+  }
+  EXPECT_EQ(lines(dir.path / "log.csv").size(), 7u);
+  rig.m_unrecoverable_at.clear();  // the operator cleared the fault
+  Learner resumed(rig, kStroke, make_optimizer(), params);
+  resumed.set_log(dir.path / "log.csv");
+  resumed.set_checkpoint(dir.path / "run.ckpt");
+  resumed.resume();
+  EXPECT_EQ(resumed.run().reason, wpg::StopReason::completed);
+  EXPECT_EQ(lines(dir.path / "log.csv").size(), 13u);
+}
+
+TEST(Learner, RejectsBadParameters) {
+  AnalyticRig rig;
+  EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.trials = 0}), wpg::InvalidArgument);
+  EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.periods_per_trial = 0}),
+               wpg::InvalidArgument);
+  EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.settle_periods = -1}),
+               wpg::InvalidArgument);
+  EXPECT_THROW(Learner(rig, wpg::SymmetricStroke({.amplitude_m = 0.2}), make_optimizer(), {}),
+               wpg::InvalidArgument);
+  EXPECT_THROW(Learner(rig, wpg::SymmetricStroke({.period_s = 1.0025}), make_optimizer(), {}),
+               wpg::InvalidArgument);
+}
+
+}  // namespace
