@@ -238,12 +238,21 @@ double standard_normal(G& rng, const NormalZiggurat& t = normal_ziggurat()) {
 }
 
 /// Fills `out` (any writable Eigen vector expression) with independent standard normal draws
-/// (ziggurat, standard_normal()).
+/// (ziggurat, standard_normal()), in index order.
 template <std::uniform_random_bit_generator G, class Derived>
 void fill_standard_normal(G& rng, Derived&& out) {
   const NormalZiggurat& tables = normal_ziggurat();
   const Eigen::Index n = out.size();
-  for (Eigen::Index i = 0; i < n; ++i)
+  Eigen::Index i = 0;
+  // Pairs are stored as one 2-double packet: Eigen reads `out` back in packets, and a packet
+  // load of two separate scalar stores defeats store-to-load forwarding (it costs the SNR
+  // estimator about 10 ns per sample).
+  for (; i + 1 < n; i += 2) {
+    const double first = standard_normal(rng, tables);
+    const double second = standard_normal(rng, tables);
+    out.template segment<2>(i) = Eigen::Vector2d(first, second);
+  }
+  if (i < n)
     out(i) = standard_normal(rng, tables);
 }
 
