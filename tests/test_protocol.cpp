@@ -1,0 +1,291 @@
+// The rig protocol: checksums against the standards' check values, COBS against the examples of
+// Cheshire & Baker (1999), frames and messages round trip, garbage resynchronises, limits reject.
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string_view>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <wpg/core/random.hpp>
+#include <wpg/rig/protocol.hpp>
+
+namespace {
+
+namespace p = wpg::protocol;
+using Bytes = std::vector<std::uint8_t>;
+
+std::span<const std::uint8_t> bytes_of(std::string_view s) {
+  return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+TEST(Crc, MatchesTheCatalogueCheckValues) {
+  // The "check" entries of the CRC catalogue (reveng): the CRC of the ASCII digits 1..9.
+  EXPECT_EQ(p::crc16_mcrf4xx(bytes_of("123456789")), 0x6F91);
+  EXPECT_EQ(p::crc32(bytes_of("123456789")), 0xCBF43926u);
+  EXPECT_EQ(p::crc16_mcrf4xx({}), 0xFFFF);  // init, no final xor
+  EXPECT_EQ(p::crc32({}), 0u);
+}
+
+TEST(Crc, ContinuesAcrossPieces) {
+  EXPECT_EQ(p::crc32(bytes_of("6789"), p::crc32(bytes_of("12345"))), 0xCBF43926u);
+  EXPECT_EQ(p::crc16_mcrf4xx(bytes_of("6789"), p::crc16_mcrf4xx(bytes_of("12345"))), 0x6F91);
+}
+
+TEST(Crc, OfDoublesUsesLittleEndianBytes) {
+  // 1.0 is 0x3FF0000000000000: bytes 00 00 00 00 00 00 F0 3F on the wire.
+  const std::array<std::uint8_t, 8> le{0, 0, 0, 0, 0, 0, 0xF0, 0x3F};
+  const double one[] = {1.0};
+  EXPECT_EQ(p::crc32_of(one), p::crc32(le));
+}
+
+Bytes cobs(const Bytes& in) {
+  Bytes out(in.size() + in.size() / 254 + 2);
+  out.resize(p::cobs_encode(in, out));
+  return out;
+}
+
+TEST(Cobs, MatchesThePaperExamples) {
+  EXPECT_EQ(cobs({0x00}), (Bytes{0x01, 0x01, 0x00}));
+  EXPECT_EQ(cobs({0x00, 0x00}), (Bytes{0x01, 0x01, 0x01, 0x00}));
+  EXPECT_EQ(cobs({0x11, 0x22, 0x00, 0x33}), (Bytes{0x03, 0x11, 0x22, 0x02, 0x33, 0x00}));
+  EXPECT_EQ(cobs({0x11, 0x00, 0x00, 0x00}), (Bytes{0x02, 0x11, 0x01, 0x01, 0x01, 0x00}));
+  Bytes run(254);
+  for (std::size_t i = 0; i < run.size(); ++i)
+    run[i] = static_cast<std::uint8_t>(i + 1);
+  const Bytes enc = cobs(run);
+  ASSERT_EQ(enc.size(), 257u);  // 0xFF, 254 bytes, 0x01, delimiter
+  EXPECT_EQ(enc.front(), 0xFF);
+  EXPECT_EQ(enc[255], 0x01);
+}
+
+TEST(Cobs, RoundTripsRandomBlocksAndNeverEmitsZeroInside) {
+  wpg::Rng rng(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto n = static_cast<std::size_t>(wpg::detail::uniform01(rng) * 800);
+    Bytes in(n);
+    for (auto& b : in)  // many zeros and many long non-zero runs
+      b = wpg::detail::uniform01(rng) < 0.3 ? 0 : static_cast<std::uint8_t>(rng() % 255 + 1);
+    const Bytes enc = cobs(in);
+    ASSERT_EQ(enc.back(), 0x00);
+    for (std::size_t i = 0; i + 1 < enc.size(); ++i)
+      ASSERT_NE(enc[i], 0x00);
+    Bytes dec(n + 1);
+    const auto size = p::cobs_decode(std::span(enc).first(enc.size() - 1), dec);
+    ASSERT_TRUE(size.has_value());
+    dec.resize(*size);
+    EXPECT_EQ(dec, in);
+  }
+}
+
+TEST(Cobs, RejectsMalformedBlocks) {
+  std::array<std::uint8_t, 16> out{};
+  const Bytes overrun{0x05, 0x11, 0x22};  // promises four data bytes, has two
+  EXPECT_FALSE(p::cobs_decode(overrun, out).has_value());
+  const Bytes zero{0x03, 0x00, 0x22};
+  EXPECT_FALSE(p::cobs_decode(zero, out).has_value());
+  const Bytes big{0x03, 0x11, 0x22};
+  std::array<std::uint8_t, 1> tiny{};
+  EXPECT_FALSE(p::cobs_decode(big, tiny).has_value());
+}
+
+/// Every message type with non-default fields.
+std::vector<p::Message> examples() {
+  p::TrajectoryChunk chunk;
+  chunk.offset = 128;
+  chunk.count = p::kMaxChunkSamples;
+  for (std::size_t i = 0; i < chunk.count; ++i)
+    chunk.setpoints_m[i] = 0.001 * static_cast<double>(i) - 0.03;
+  p::SampleBatch batch;
+  batch.run_seq = 77;
+  batch.first_index = 990;
+  batch.count = 10;
+  for (std::size_t i = 0; i < batch.count; ++i)
+    batch.samples[i] = {0.01 * static_cast<double>(i), -1e-300, 1e300, -0.0};
+  p::Nack nack{.command_seq = 9,
+               .code = p::NackCode::limit_violation,
+               .snapshot = {p::RigState::fault, 3, true, 0.0125}};
+  nack.detail.assign("RigInterface::run: |setpoints[3]| must be <= 0.05 m");
+  p::Status status{.snapshot = {p::RigState::running, 0, false, -0.02},
+                   .run_seq = 5,
+                   .recorded_samples = 1000,
+                   .start_time_s = 12.5};
+  status.detail.assign("x");
+  p::HelloReply hello_reply;
+  hello_reply.nonce = 0xDEADBEEF;
+  hello_reply.info.sample_rate_hz = 500.0;
+  hello_reply.info.limits.max_periods = 77;
+  return {p::Hello{.version = 1, .watchdog_ms = 150, .nonce = 42},
+          p::TrajectoryBegin{.period_s = 1.0 / 3.0, .samples = 333, .crc32 = 0x12345678},
+          chunk,
+          p::Start{.settling_periods = 2, .periods = -1},
+          p::Stop{},
+          p::EmergencyStop{},
+          p::ClearFault{},
+          p::Heartbeat{},
+          hello_reply,
+          p::Ack{.command_seq = 0xFFFFFFFF, .snapshot = {p::RigState::idle, 0, false, 0.03}},
+          nack,
+          status,
+          batch};
+}
+
+TEST(Frame, EveryMessageRoundTripsBitForBit) {
+  std::uint32_t seq = 1;
+  for (const p::Message& m : examples()) {
+    std::array<std::uint8_t, p::kMaxEncoded> wire{};
+    const std::size_t n = p::encode(m, seq, wire);
+    ASSERT_GT(n, 0u);
+    p::FrameDecoder decoder;
+    std::span<const std::uint8_t> raw;
+    for (std::size_t i = 0; i < n; ++i) {
+      raw = decoder.push(wire[i]);
+      if (i + 1 < n) {
+        ASSERT_TRUE(raw.empty());
+      }
+    }
+    p::Frame f;
+    ASSERT_EQ(p::parse_frame(raw, f), std::nullopt) << "type " << int(p::type_of(m));
+    EXPECT_EQ(f.seq, seq);
+    EXPECT_EQ(f.message.index(), m.index());
+    EXPECT_TRUE(f.message == m) << "type " << int(p::type_of(m));
+    seq = seq * 2654435761u;
+  }
+}
+
+TEST(Frame, LayoutIsLittleEndianTypeSeqPayloadCrc) {
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  const std::size_t n = p::write_frame(p::Ack{.command_seq = 0x01020304}, 0xA1B2C3D4, raw);
+  ASSERT_EQ(n, 5u + 4u + 11u + 2u);
+  EXPECT_EQ(raw[0], 0x82);
+  EXPECT_EQ((Bytes(raw.begin() + 1, raw.begin() + 9)),
+            (Bytes{0xD4, 0xC3, 0xB2, 0xA1, 0x04, 0x03, 0x02, 0x01}));
+  // The CRC is MCRF4XX over the frame body, then the type's extra byte.
+  std::uint16_t crc = p::crc16_mcrf4xx(std::span(raw).first(n - 2));
+  crc = p::crc16_accumulate(p::crc_extra(p::Type::ack), crc);
+  EXPECT_EQ(raw[n - 2], crc & 0xFF);
+  EXPECT_EQ(raw[n - 1], crc >> 8);
+}
+
+TEST(Frame, EverySingleBitFlipIsDetected) {
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  const std::size_t n = p::write_frame(examples()[1], 3, raw);
+  for (std::size_t bit = 0; bit < 8 * n; ++bit) {
+    auto copy = raw;
+    copy[bit / 8] ^= static_cast<std::uint8_t>(1u << (bit % 8));
+    p::Frame f;
+    EXPECT_NE(p::parse_frame(std::span(copy).first(n), f), std::nullopt) << bit;
+  }
+}
+
+TEST(Frame, ParseRejectsWithAReason) {
+  p::Frame f;
+  EXPECT_EQ(p::parse_frame(Bytes{0x82, 0, 0}, f), p::ParseError::too_short);
+  EXPECT_EQ(p::parse_frame(Bytes(p::kMaxFrame + 1, 0x55), f), p::ParseError::too_long);
+  // A valid CRC over an unknown type.
+  Bytes unknown{0x42, 1, 0, 0, 0};
+  std::uint16_t crc = p::crc16_mcrf4xx(unknown);
+  crc = p::crc16_accumulate(p::crc_extra(static_cast<p::Type>(0x42)), crc);
+  unknown.push_back(static_cast<std::uint8_t>(crc & 0xFF));
+  unknown.push_back(static_cast<std::uint8_t>(crc >> 8));
+  EXPECT_EQ(p::parse_frame(unknown, f), p::ParseError::unknown_type);
+}
+
+/// A frame with a correct CRC around an arbitrary body, to test the payload checks themselves.
+Bytes framed(p::Type type, const Bytes& payload) {
+  Bytes raw{static_cast<std::uint8_t>(type), 1, 0, 0, 0};
+  for (std::uint8_t b : payload)
+    raw.push_back(b);
+  std::uint16_t crc = p::crc16_mcrf4xx(raw);
+  crc = p::crc16_accumulate(p::crc_extra(type), crc);
+  raw.push_back(static_cast<std::uint8_t>(crc & 0xFF));
+  raw.push_back(static_cast<std::uint8_t>(crc >> 8));
+  return raw;
+}
+
+TEST(Frame, CountsBeyondTheLimitsAreRejected) {
+  p::Frame f;
+  // A chunk claiming 65 setpoints (the limit is 64), with the bytes to match.
+  Bytes chunk{0, 0, 0, 0, 65};
+  chunk.resize(chunk.size() + 65 * 8, 0);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::trajectory_chunk, chunk), f),
+            p::ParseError::bad_payload);
+  Bytes small{0, 0, 0, 0, 65};
+  small.resize(small.size() + 64 * 8, 0);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::trajectory_chunk, small), f),
+            p::ParseError::bad_payload);
+  // A count that disagrees with the bytes present, and a zero count.
+  Bytes batch{0, 0, 0, 0, 0, 0, 0, 0, 2};
+  batch.resize(batch.size() + 32, 0);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::sample_batch, batch), f), p::ParseError::bad_payload);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::sample_batch, Bytes(9, 0)), f),
+            p::ParseError::bad_payload);
+  // A detail longer than kMaxDetail, an unknown nack code, a trailing byte.
+  Bytes nack{1, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 255};
+  nack.resize(nack.size() + 255, 'a');
+  EXPECT_EQ(p::parse_frame(framed(p::Type::nack, nack), f), p::ParseError::bad_payload);
+  Bytes code{1, 0, 0, 0, 99, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(p::parse_frame(framed(p::Type::nack, code), f), p::ParseError::bad_payload);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::heartbeat, {7}), f), p::ParseError::bad_payload);
+  EXPECT_EQ(p::parse_frame(framed(p::Type::heartbeat, {}), f), std::nullopt);
+  // A hello reply advertising more setpoints than kMaxTrajectorySamples.
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  p::HelloReply reply;
+  reply.max_trajectory_samples = p::kMaxTrajectorySamples + 1;
+  const std::size_t n = p::write_frame(reply, 1, raw);
+  EXPECT_EQ(p::parse_frame(std::span(raw).first(n), f), p::ParseError::bad_payload);
+}
+
+TEST(FrameDecoder, ResynchronisesAfterGarbageAndDiscardsOversizedBlocks) {
+  std::array<std::uint8_t, p::kMaxEncoded> wire{};
+  const std::size_t n = p::encode(p::Start{.settling_periods = 1, .periods = 3}, 12, wire);
+  p::FrameDecoder decoder;
+  std::vector<std::uint8_t> stream;
+  wpg::Rng rng(3);
+  for (int i = 0; i < 100; ++i)  // noise, then a torn half frame
+    stream.push_back(static_cast<std::uint8_t>(rng()));
+  stream.insert(stream.end(), wire.begin() + 3, wire.begin() + static_cast<std::ptrdiff_t>(n));
+  stream.insert(stream.end(), wire.begin(), wire.begin() + static_cast<std::ptrdiff_t>(n));
+  stream.insert(stream.end(), 5000, 0x7F);  // an endless block: overflows the buffer
+  stream.push_back(0x00);
+  stream.insert(stream.end(), wire.begin(), wire.begin() + static_cast<std::ptrdiff_t>(n));
+  int good = 0;
+  for (std::uint8_t b : stream) {
+    const auto raw = decoder.push(b);
+    p::Frame f;
+    if (!raw.empty() && !p::parse_frame(raw, f)) {
+      ++good;
+      EXPECT_EQ(f.seq, 12u);
+      EXPECT_TRUE((f.message == p::Message{p::Start{.settling_periods = 1, .periods = 3}}));
+    }
+  }
+  EXPECT_EQ(good, 2);
+  EXPECT_GE(decoder.discarded(), 1u);
+}
+
+TEST(Frame, MaximalMessagesFitTheBounds) {
+  // The largest message of each kind encodes within kMaxEncoded.
+  for (const p::Message& m : examples()) {
+    std::array<std::uint8_t, p::kMaxFrame> raw{};
+    EXPECT_LE(p::write_frame(m, 1, raw), p::kMaxFrame);
+  }
+  p::SampleBatch full;
+  full.count = p::kMaxBatchSamples;
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  EXPECT_LE(p::write_frame(full, 1, raw), p::kMaxFrame);
+  EXPECT_LE(p::kHeaderSize + 9 + 32 * p::kMaxBatchSamples + p::kCrcSize, p::kMaxFrame);
+}
+
+TEST(Snapshot, FaultCodesMapBackToRigFaults) {
+  const auto f = p::fault_of(
+      {p::RigState::fault, p::wire_code(wpg::RigFaultCode::overload), true, 0.0}, "trip");
+  ASSERT_TRUE(f.has_value());
+  EXPECT_EQ(f->code, wpg::RigFaultCode::overload);
+  EXPECT_TRUE(f->recoverable);
+  EXPECT_EQ(f->detail, "trip");
+  EXPECT_FALSE(p::fault_of({}, "").has_value());
+}
+
+}  // namespace
