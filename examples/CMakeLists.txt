@@ -5,3 +5,7 @@ target_link_libraries(wpg-quadratic PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
 
 add_executable(wpg-stroke-surrogate stroke_surrogate.cpp)
 target_link_libraries(wpg-stroke-surrogate PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+
+# wpg-rig-sim: the plate controller emulator behind the rig protocol (docs/protocol.md).
+add_executable(wpg-rig-sim wpg_rig_sim.cpp)
+target_link_libraries(wpg-rig-sim PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)

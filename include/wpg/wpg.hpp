@@ -7,6 +7,7 @@
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/learning/learner.hpp>
+#include <wpg/learning/stroke_learning.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/periodic_cubic_spline.hpp>
 #include <wpg/policy/safety_envelope.hpp>
@@ -15,8 +16,12 @@
 #include <wpg/reward/lowpass.hpp>
 #include <wpg/reward/sampled_calculus.hpp>
 #include <wpg/rig/mock_plate.hpp>
+#include <wpg/rig/plate_driver.hpp>
+#include <wpg/rig/protocol.hpp>
+#include <wpg/rig/rig_emulator.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
+#include <wpg/rig/transport.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>

@@ -376,7 +376,7 @@ inline std::optional<std::size_t> cobs_decode(std::span<const std::uint8_t> in,
 // --------------------------------------------------------------------------------------------
 // Message layout.
 
-namespace detail {
+namespace wire {
 
 /// Appends little-endian fields to a fixed buffer; `ok` turns false on overflow.
 class Writer {
@@ -670,7 +670,7 @@ inline bool emplace_type(std::uint8_t t, Message& message) noexcept {
   return false;
 }
 
-}  // namespace detail
+}  // namespace wire
 
 /// Why a decoded frame was rejected.
 enum class ParseError : std::uint8_t {
@@ -685,11 +685,11 @@ enum class ParseError : std::uint8_t {
 /// `out` (kMaxFrame bytes suffice). Returns its size.
 inline std::size_t write_frame(const Message& message, std::uint32_t seq,
                                std::span<std::uint8_t, kMaxFrame> out) noexcept {
-  detail::Writer w(out.first(kMaxFrame - kCrcSize));
+  wire::Writer w(out.first(kMaxFrame - kCrcSize));
   const Type t = type_of(message);
   w.u8(static_cast<std::uint8_t>(t));
   w.u32(seq);
-  std::visit([&](const auto& m) { detail::put(w, m); }, message);
+  std::visit([&](const auto& m) { wire::put(w, m); }, message);
   std::uint16_t crc = crc16_mcrf4xx(out.first(w.size()));
   crc = crc16_accumulate(crc_extra(t), crc);
   const std::size_t n = w.size();
@@ -720,11 +720,11 @@ inline std::optional<ParseError> parse_frame(std::span<const std::uint8_t> raw,
   const auto sent = static_cast<std::uint16_t>(raw[body] | (raw[body + 1] << 8));
   if (crc != sent)
     return ParseError::crc;
-  if (!detail::emplace_type(type, frame.message))
+  if (!wire::emplace_type(type, frame.message))
     return ParseError::unknown_type;
-  detail::Reader r(raw.subspan(1, body - 1));
+  wire::Reader r(raw.subspan(1, body - 1));
   frame.seq = r.u32();
-  std::visit([&](auto& m) { detail::get(r, m); }, frame.message);
+  std::visit([&](auto& m) { wire::get(r, m); }, frame.message);
   if (!r.ok() || r.remaining() != 0)
     return ParseError::bad_payload;
   return std::nullopt;

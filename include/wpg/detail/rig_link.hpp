@@ -1,0 +1,84 @@
+/// @file
+/// @brief RigLink: protocol frames over a Transport, for both ends of the rig protocol.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include <wpg/rig/protocol.hpp>
+#include <wpg/rig/transport.hpp>
+
+namespace wpg::detail {
+
+/// Counters of a link, for logs and tests.
+struct LinkStats {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_received = 0;  ///< valid frames
+  std::uint64_t bad_frames = 0;       ///< failed COBS, CRC or layout
+};
+
+/// Sends and receives whole frames over a Transport it owns. No allocation after construction.
+class RigLink {
+ public:
+  explicit RigLink(Transport transport) : m_transport(std::move(transport)) {}
+
+  Transport& transport() noexcept { return m_transport; }
+  /// The counters; bad_frames includes blocks the decoder discarded.
+  LinkStats stats() const noexcept {
+    LinkStats s = m_stats;
+    s.bad_frames += m_decoder.discarded();
+    return s;
+  }
+
+  /// Encodes `message` with sequence number `seq`; the bytes stay valid until the next call.
+  std::span<std::uint8_t> encode(const protocol::Message& message, std::uint32_t seq) noexcept {
+    return std::span<std::uint8_t>(m_tx).first(protocol::encode(message, seq, m_tx));
+  }
+
+  /// Writes already encoded bytes by `deadline`.
+  IoStatus write(std::span<const std::uint8_t> bytes, SteadyClock::time_point deadline) noexcept {
+    ++m_stats.frames_sent;
+    return m_transport.write_all(bytes, deadline);
+  }
+
+  /// Encodes and writes `message`.
+  IoStatus send(const protocol::Message& message, std::uint32_t seq,
+                SteadyClock::time_point deadline) noexcept {
+    return write(encode(message, seq), deadline);
+  }
+
+  /// Waits until `deadline` for the next valid frame, skipping garbage.
+  IoStatus receive(protocol::Frame& frame, SteadyClock::time_point deadline) noexcept {
+    for (;;) {
+      while (m_rx_at < m_rx_end) {
+        const auto raw = m_decoder.push(m_rx[m_rx_at++]);
+        if (raw.empty())
+          continue;
+        if (protocol::parse_frame(raw, frame)) {
+          ++m_stats.bad_frames;
+          continue;
+        }
+        ++m_stats.frames_received;
+        return IoStatus::ok;
+      }
+      std::size_t got = 0;
+      const IoStatus s = m_transport.read_some(m_rx, got, deadline);
+      if (s != IoStatus::ok)
+        return s;
+      m_rx_at = 0;
+      m_rx_end = got;
+    }
+  }
+
+ private:
+  Transport m_transport;
+  protocol::FrameDecoder m_decoder;
+  std::array<std::uint8_t, 4096> m_rx{};
+  std::size_t m_rx_at = 0, m_rx_end = 0;
+  std::array<std::uint8_t, protocol::kMaxEncoded> m_tx{};
+  LinkStats m_stats;
+};
+
+}  // namespace wpg::detail

@@ -1,0 +1,415 @@
+/// @file
+/// @brief PlateDriver: the RigInterface model that drives a plate controller over the rig
+/// protocol (docs/protocol.md), on TCP or a serial line.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include <wpg/core/error.hpp>
+#include <wpg/detail/rig_link.hpp>
+#include <wpg/rig/protocol.hpp>
+#include <wpg/rig/rig_interface.hpp>
+#include <wpg/rig/stroke_record.hpp>
+#include <wpg/rig/transport.hpp>
+
+namespace wpg {
+
+/// Timing of PlateDriver. Every wait is bounded by one of these.
+struct PlateDriverParams {
+  /// Longest wait for the rig's HelloReply, retries included [ms].
+  int connect_timeout_ms = 2000;
+  /// Wait for the Ack or Nack of one attempt of a command [ms].
+  int reply_timeout_ms = 100;
+  /// Attempts of a command after the first, with the same sequence number (the rig answers a
+  /// repeat without acting twice).
+  int retries = 3;
+  /// Longest silence from the rig during a run (its Status comes every status period) [ms].
+  int silence_timeout_ms = 250;
+  /// Period of the host heartbeat during a run [ms].
+  int heartbeat_period_ms = 20;
+  /// The rig's watchdog, sent in Hello: it stops a run after this long without a host frame [ms].
+  int watchdog_ms = 200;
+
+  void validate() const {
+    constexpr const char* kWho = "PlateDriverParams";
+    const auto in = [&](const char* name, int v, int lo, int hi) {
+      if (v < lo || v > hi)
+        detail::fail(kWho, name, "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
+    };
+    in("connect_timeout_ms", connect_timeout_ms, 1, 600000);
+    in("reply_timeout_ms", reply_timeout_ms, 1, 60000);
+    in("retries", retries, 0, 100);
+    in("silence_timeout_ms", silence_timeout_ms, 1, 600000);
+    in("watchdog_ms", watchdog_ms, 2, 65535);
+    in("heartbeat_period_ms", heartbeat_period_ms, 1, watchdog_ms / 2);
+  }
+};
+
+/// What the driver saw on the link.
+struct PlateDriverStats {
+  std::uint64_t frames_sent = 0;
+  std::uint64_t frames_received = 0;
+  std::uint64_t bad_frames = 0;        ///< COBS, CRC or layout errors
+  std::uint64_t duplicate_frames = 0;  ///< rig frames with an old sequence number
+  std::uint64_t lost_frames = 0;       ///< gaps in the rig's sequence numbers
+  std::uint64_t retries = 0;           ///< command attempts after the first
+  std::uint64_t lost_samples = 0;      ///< samples missing from sample batches
+};
+
+/// Drives a plate controller that speaks the rig protocol. Models RigInterface:
+/// - run() uploads the one-period trajectory in chunks with a CRC-32 over the whole, starts
+///   settling + recorded periods, and collects the sample batches into the record;
+/// - the rig checks the trajectory against its limits: its refusal throws InvalidArgument with
+///   the rig's message, before anything moves;
+/// - every failure comes back as a RigFault: a lost link is non-recoverable (reconnect, then
+///   `wpg-learn --resume`), timeouts, lost samples, bad samples and the rig's own recoverable
+///   faults are recoverable. A recoverable fault latched on the rig is cleared by the next run(),
+///   which uploads afresh: nothing from before a fault is ever replayed.
+/// The plate's state lives in the rig, so the driver is not a CheckpointableRig.
+class PlateDriver {
+ public:
+  /// Handshakes over `transport`. Throws IoError if the rig does not answer within
+  /// connect_timeout_ms or speaks another protocol version.
+  explicit PlateDriver(Transport transport, PlateDriverParams params = {})
+      : m_params((params.validate(), params)), m_link(std::move(transport)) {
+    handshake();
+  }
+
+  /// Opens `address` (`tcp://HOST:PORT` or `serial:PATH[@BAUD]`) and handshakes.
+  static PlateDriver open(std::string_view address, PlateDriverParams params = {}) {
+    params.validate();
+    return PlateDriver(
+        open_transport(address, std::chrono::milliseconds(params.connect_timeout_ms)), params);
+  }
+
+  const RigInfo& info() const noexcept { return m_info; }
+  const PlateDriverParams& params() const noexcept { return m_params; }
+
+  PlateDriverStats stats() const noexcept {
+    PlateDriverStats s = m_stats;
+    const detail::LinkStats l = m_link.stats();
+    s.frames_sent = l.frames_sent;
+    s.frames_received = l.frames_received;
+    s.bad_frames = l.bad_frames;
+    return s;
+  }
+
+  /// See RigInterface. Throws InvalidArgument if the trajectory has more setpoints than the rig
+  /// accepts, or if the rig refuses it for its limits.
+  RigStatus run(std::span<const double> setpoints, const RunRequest& request,
+                StrokeRecord& record) {
+    using namespace protocol;
+    if (m_lost)
+      return *m_lost;
+    const std::size_t n = setpoints.size();
+    if (n < 1 || n > m_max_samples)
+      detail::fail("PlateDriver::run", "setpoints length",
+                   "in [1, " + std::to_string(m_max_samples) + "] (the rig's largest trajectory)",
+                   n);
+    drain();
+    const TrajectoryBegin begin{request.period_s, static_cast<std::uint32_t>(n),
+                                crc32_of(setpoints)};
+    Reply reply = command(begin);
+    if (reply.kind == Reply::refused && reply.nack.code == NackCode::fault_latched &&
+        reply.nack.snapshot.recoverable) {
+      reply = command(ClearFault{});  // a recoverable fault of an earlier run: start afresh
+      if (reply.kind == Reply::acked)
+        reply = command(begin);
+    }
+    for (std::size_t offset = 0; offset < n && reply.kind == Reply::acked;
+         offset += kMaxChunkSamples) {
+      TrajectoryChunk chunk;
+      chunk.offset = static_cast<std::uint32_t>(offset);
+      chunk.count = static_cast<std::uint8_t>(std::min(kMaxChunkSamples, n - offset));
+      std::copy_n(setpoints.begin() + static_cast<std::ptrdiff_t>(offset), chunk.count,
+                  chunk.setpoints_m.begin());
+      reply = command(chunk);
+    }
+    const auto recorded = static_cast<Index>(n) * std::max(request.periods, 0);
+    record.resize(recorded);  // before the start: nothing allocates while the plate moves
+    record.sample_rate_hz = m_info.sample_rate_hz;
+    record.period_s = request.period_s;
+    record.periods = request.periods;
+    if (reply.kind == Reply::acked)
+      reply = command(Start{request.settling_periods, request.periods});
+    if (reply.kind == Reply::refused && reply.nack.code == NackCode::limit_violation)
+      throw InvalidArgument(std::string(reply.nack.detail.view()));
+    if (reply.kind != Reply::acked)
+      return failure(reply, "run");
+    const double duration_s = static_cast<double>(n) *
+                              (request.settling_periods + request.periods) / m_info.sample_rate_hz;
+    return collect(m_command_seq, record, duration_s);
+  }
+
+  /// Brings the heave to rest (controlled stop). Safe at any time.
+  RigStatus stop() { return simple(protocol::Stop{}, "stop"); }
+
+  /// Emergency stop: the rig stops at once and latches an emergency_stop fault, which only
+  /// clear_fault() releases.
+  RigStatus emergency_stop() { return simple(protocol::EmergencyStop{}, "emergency stop"); }
+
+  /// Clears a latched fault (an operator's action: also releases an emergency stop). Fails for a
+  /// fault that needs a person at the rig.
+  RigStatus clear_fault() { return simple(protocol::ClearFault{}, "clear fault"); }
+
+ private:
+  using Clock = SteadyClock;
+
+  struct Reply {
+    enum Kind { acked, refused, failed } kind = failed;
+    protocol::Nack nack{};
+    RigFault fault{};
+  };
+
+  static std::chrono::milliseconds ms(int v) { return std::chrono::milliseconds(v); }
+
+  void handshake() {
+    std::random_device entropy;
+    const std::uint32_t nonce = entropy();
+    const auto give_up = Clock::now() + ms(m_params.connect_timeout_ms);
+    const protocol::Hello hello{protocol::kVersion,
+                                static_cast<std::uint16_t>(m_params.watchdog_ms), nonce};
+    const std::uint32_t seq = ++m_seq;
+    protocol::Frame frame;
+    while (Clock::now() < give_up) {
+      if (m_link.send(hello, seq, give_up) == IoStatus::closed)
+        break;
+      const auto attempt = std::min(give_up, Clock::now() + ms(m_params.reply_timeout_ms));
+      for (;;) {
+        const IoStatus s = m_link.receive(frame, attempt);
+        if (s == IoStatus::closed)
+          throw IoError("rig at " + m_link.transport().name() + " closed the link during hello");
+        if (s == IoStatus::timeout)
+          break;
+        const auto* reply = std::get_if<protocol::HelloReply>(&frame.message);
+        if (reply == nullptr || reply->nonce != nonce)
+          continue;  // left over from before this connection
+        if (reply->version != protocol::kVersion) {
+          throw IoError("rig at " + m_link.transport().name() + " speaks protocol version " +
+                        std::to_string(reply->version) + ", this driver version " +
+                        std::to_string(protocol::kVersion) + "; update one of them");
+        }
+        try {
+          reply->info.limits.validate();
+          detail::require_positive("rig info", "sample_rate_hz", reply->info.sample_rate_hz);
+        } catch (const InvalidArgument& e) {
+          throw IoError("rig at " + m_link.transport().name() +
+                        " reported invalid information: " + e.what());
+        }
+        m_info = reply->info;
+        m_max_samples = reply->max_trajectory_samples;
+        m_rig_seq = frame.seq;
+        return;
+      }
+    }
+    throw IoError("rig at " + m_link.transport().name() + " did not answer hello within " +
+                  std::to_string(m_params.connect_timeout_ms) + " ms");
+  }
+
+  enum class Got { frame, timeout, closed };
+
+  /// The next new frame from the rig by `deadline`, sending heartbeats meanwhile. Drops
+  /// duplicates and counts gaps by the rig's sequence numbers.
+  Got receive(protocol::Frame& frame, Clock::time_point deadline) {
+    for (;;) {
+      const auto now = Clock::now();
+      if (now >= m_next_heartbeat) {
+        m_next_heartbeat = now + ms(m_params.heartbeat_period_ms);
+        if (m_link.send(protocol::Heartbeat{}, ++m_seq, now + ms(m_params.watchdog_ms)) ==
+            IoStatus::closed)
+          return lose("the link to the rig failed while sending");
+      }
+      const IoStatus s = m_link.receive(frame, std::min(deadline, m_next_heartbeat));
+      if (s == IoStatus::closed)
+        return lose("the rig closed the link");
+      if (s == IoStatus::timeout) {
+        if (Clock::now() >= deadline)
+          return Got::timeout;
+        continue;
+      }
+      if (frame.seq <= m_rig_seq) {
+        ++m_stats.duplicate_frames;
+        continue;
+      }
+      m_stats.lost_frames += frame.seq - m_rig_seq - 1;
+      m_rig_seq = frame.seq;
+      return Got::frame;
+    }
+  }
+
+  Got lose(const char* why) {
+    m_lost = RigFault{RigFaultCode::communication, false,
+                      std::string("PlateDriver: ") + why + " (" + m_link.transport().name() +
+                          "); reconnect to continue"};
+    m_link.transport().close();
+    return Got::closed;
+  }
+
+  /// Processes whatever the rig sent while the host was busy elsewhere.
+  void drain() {
+    protocol::Frame frame;
+    while (receive(frame, Clock::now()) == Got::frame) {
+    }
+  }
+
+  /// Sends a command and waits for its Ack or Nack, repeating it (same sequence number) on
+  /// silence.
+  Reply command(const protocol::Message& message) {
+    Reply reply;
+    if (m_lost) {
+      reply.fault = *m_lost;
+      return reply;
+    }
+    const std::uint32_t seq = m_command_seq = ++m_seq;
+    protocol::Frame frame;
+    for (int attempt = 0; attempt <= m_params.retries; ++attempt) {
+      if (attempt > 0)
+        ++m_stats.retries;
+      const auto deadline = Clock::now() + ms(m_params.reply_timeout_ms);
+      if (m_link.send(message, seq, deadline) == IoStatus::closed)
+        lose("the link to the rig failed while sending");
+      for (Got g; !m_lost && (g = receive(frame, deadline)) == Got::frame;) {
+        if (const auto* a = std::get_if<protocol::Ack>(&frame.message);
+            a != nullptr && a->command_seq == seq) {
+          reply.kind = Reply::acked;
+          return reply;
+        }
+        if (const auto* n = std::get_if<protocol::Nack>(&frame.message);
+            n != nullptr && n->command_seq == seq) {
+          reply.kind = Reply::refused;
+          reply.nack = *n;
+          return reply;
+        }
+      }
+      if (m_lost) {
+        reply.fault = *m_lost;
+        return reply;
+      }
+    }
+    reply.fault = {RigFaultCode::timeout, true,
+                   "PlateDriver: no reply to a command after " +
+                       std::to_string(m_params.retries + 1) + " attempts of " +
+                       std::to_string(m_params.reply_timeout_ms) + " ms"};
+    return reply;
+  }
+
+  /// The RigFault of a failed or refused command.
+  RigFault failure(const Reply& reply, const char* what) const {
+    if (reply.kind == Reply::failed)
+      return reply.fault;
+    const protocol::Nack& n = reply.nack;
+    if (auto latched = protocol::fault_of(n.snapshot, n.detail.view());
+        latched && (n.code == protocol::NackCode::fault_latched ||
+                    n.code == protocol::NackCode::not_recoverable))
+      return *latched;
+    const bool link_error = n.code == protocol::NackCode::checksum ||
+                            n.code == protocol::NackCode::out_of_order ||
+                            n.code == protocol::NackCode::bad_message;
+    return {link_error ? RigFaultCode::communication : RigFaultCode::hardware, true,
+            std::string("PlateDriver: the rig refused ") + what + " (" + to_string(n.code) +
+                "): " + std::string(n.detail.view())};
+  }
+
+  RigStatus simple(const protocol::Message& message, const char* what) {
+    if (m_lost)
+      return *m_lost;
+    drain();
+    const Reply reply = command(message);
+    if (reply.kind == Reply::acked)
+      return {};
+    return failure(reply, what);
+  }
+
+  /// Receives the run's samples into `record` until the rig reports its end.
+  RigStatus collect(std::uint32_t run_seq, StrokeRecord& record, double duration_s) {
+    using namespace protocol;
+    const auto expected = static_cast<std::uint32_t>(record.size());
+    const double travel = 2.0 * m_info.limits.max_abs_z_m;
+    std::uint32_t next = 0, lost = 0;
+    std::optional<std::uint32_t> bad_sample;
+    const auto give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                            std::chrono::duration<double>(2.0 * duration_s + 1.0));
+    Frame frame;
+    for (;;) {
+      const auto silence = Clock::now() + ms(m_params.silence_timeout_ms);
+      const Got g = receive(frame, std::min(silence, give_up));
+      if (g == Got::closed)
+        return *m_lost;
+      if (g == Got::timeout) {
+        (void)command(Stop{});  // bring the rig to rest if it still hears us
+        return RigFault{RigFaultCode::timeout, true,
+                        Clock::now() >= give_up
+                            ? "PlateDriver: the run did not end within twice its duration"
+                            : "PlateDriver: no frame from the rig for " +
+                                  std::to_string(m_params.silence_timeout_ms) + " ms during a run"};
+      }
+      if (const auto* b = std::get_if<SampleBatch>(&frame.message)) {
+        if (b->run_seq != run_seq || b->first_index < next ||
+            b->count > expected - std::min(expected, b->first_index))
+          continue;  // another run's, a repeat, or beyond the record
+        lost += b->first_index - next;
+        for (std::uint32_t k = 0; k < b->count; ++k) {
+          const Sample& s = b->samples[k];
+          const auto i = static_cast<Index>(b->first_index + k);
+          record.z_command_m(i) = s.z_command_m;
+          record.z_measured_m(i) = s.z_measured_m;
+          record.x_rad(i) = s.x_rad;
+          record.force_n(i) = s.force_n;
+          const bool sane = std::isfinite(s.z_command_m) && std::isfinite(s.z_measured_m) &&
+                            std::isfinite(s.x_rad) && std::isfinite(s.force_n) &&
+                            std::abs(s.z_measured_m) <= travel;
+          if (!sane && !bad_sample)
+            bad_sample = b->first_index + k;
+        }
+        next = b->first_index + b->count;
+        continue;
+      }
+      const auto* status = std::get_if<Status>(&frame.message);
+      if (status == nullptr || status->run_seq != run_seq)
+        continue;
+      if (auto fault = fault_of(status->snapshot, status->detail.view()))
+        return *fault;
+      if (status->snapshot.state == RigState::running)
+        continue;
+      lost += expected - next;
+      m_stats.lost_samples += lost;
+      if (lost > 0)
+        return RigFault{RigFaultCode::communication, true,
+                        "PlateDriver: " + std::to_string(lost) + " of " + std::to_string(expected) +
+                            " samples lost on the link"};
+      if (bad_sample) {
+        const auto i = static_cast<Index>(*bad_sample);
+        return RigFault{RigFaultCode::hardware, true,
+                        "PlateDriver: implausible sample " + std::to_string(*bad_sample) +
+                            " (z_measured_m = " + detail::to_text(record.z_measured_m(i)) +
+                            ", x_rad = " + detail::to_text(record.x_rad(i)) +
+                            ", force_n = " + detail::to_text(record.force_n(i)) + ")"};
+      }
+      record.start_time_s = status->start_time_s;
+      return {};
+    }
+  }
+
+  PlateDriverParams m_params;
+  detail::RigLink m_link;
+  RigInfo m_info{};
+  std::uint32_t m_max_samples = 0;
+  std::uint32_t m_seq = 0;          // last host sequence number used
+  std::uint32_t m_command_seq = 0;  // that of the last command
+  std::uint32_t m_rig_seq = 0;      // last rig sequence number accepted
+  Clock::time_point m_next_heartbeat{};
+  std::optional<RigFault> m_lost;
+  PlateDriverStats m_stats;
+};
+
+static_assert(RigInterface<PlateDriver>);
+
+}  // namespace wpg

@@ -1,0 +1,426 @@
+/// @file
+/// @brief RigEmulator: the rig side of the protocol (docs/protocol.md), with a MockPlate behind it
+/// and optional fault injection. wpg-rig-sim serves it; the tests run it in-process.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <wpg/core/error.hpp>
+#include <wpg/core/random.hpp>
+#include <wpg/detail/rig_link.hpp>
+#include <wpg/rig/mock_plate.hpp>
+#include <wpg/rig/protocol.hpp>
+
+namespace wpg {
+
+/// Parameters of RigEmulator: the plate, the pacing, and the faults to inject.
+struct RigEmulatorParams {
+  /// The simulated plate (wpg-rig-sim --seed N uses MockPlateParams{.seed = N}).
+  MockPlateParams plate = {};
+  /// Release samples on the rig's clock (a real rig's pace) instead of as fast as possible.
+  bool realtime = false;
+  /// Period of the Status heartbeat [ms].
+  int status_period_ms = 20;
+  /// Probability that a frame, in either direction, is dropped.
+  double drop_rate = 0.0;
+  /// Probability that a sent frame has one bit flipped.
+  double corrupt_rate = 0.0;
+  /// Probability that a sent frame is sent twice.
+  double duplicate_rate = 0.0;
+  /// Delay before every sent frame [ms].
+  int delay_ms = 0;
+  /// Close the connection once, after sending this many frames in total (0: never).
+  std::uint64_t disconnect_after = 0;
+  /// Stop answering once, after sending this many frames in total, until the host disconnects
+  /// (0: never).
+  std::uint64_t stall_after = 0;
+  /// Latch a non-recoverable hardware fault once, after sending this many frames (0: never).
+  std::uint64_t fault_after = 0;
+  /// Probability that a sample batch carries a NaN or out-of-range value.
+  double nan_samples = 0.0;
+  /// Seed of the fault injector (independent of the plate's seed).
+  std::uint64_t injection_seed = 1;
+
+  void validate() const {
+    constexpr const char* kWho = "RigEmulatorParams";
+    plate.validate();
+    if (status_period_ms < 1 || status_period_ms > 10000)
+      detail::fail(kWho, "status_period_ms", "in [1, 10000]", status_period_ms);
+    detail::require_in_closed(kWho, "drop_rate", drop_rate, 0.0, 1.0);
+    detail::require_in_closed(kWho, "corrupt_rate", corrupt_rate, 0.0, 1.0);
+    detail::require_in_closed(kWho, "duplicate_rate", duplicate_rate, 0.0, 1.0);
+    detail::require_in_closed(kWho, "nan_samples", nan_samples, 0.0, 1.0);
+    if (delay_ms < 0 || delay_ms > 60000)
+      detail::fail(kWho, "delay_ms", "in [0, 60000]", delay_ms);
+  }
+};
+
+/// The rig side of the protocol over a MockPlate. One connection at a time; the plate, the
+/// latched fault and the one-shot fault injections persist across connections, as a real
+/// controller's would.
+class RigEmulator {
+ public:
+  explicit RigEmulator(RigEmulatorParams params = {})
+      : m_params((params.validate(), params)),
+        m_plate(m_params.plate),
+        m_injector(m_params.injection_seed) {}
+
+  const MockPlate& plate() const noexcept { return m_plate; }
+  const RigEmulatorParams& params() const noexcept { return m_params; }
+
+  /// Serves one connection until the peer closes it, the emulator disconnects on purpose, or
+  /// `stop` turns true (checked at least every status period).
+  void serve(detail::RigLink& link, const std::atomic<bool>& stop) {
+    m_link = &link;
+    m_open = true;
+    m_last_host = SteadyClock::now();
+    m_next_status = m_last_host + status_period();
+    m_have_reply = false;
+    protocol::Frame frame;
+    while (m_open && !stop.load(std::memory_order_relaxed)) {
+      const auto now = SteadyClock::now();
+      if (m_stalled) {
+        // A hung controller: it drains its input but neither acts nor answers.
+        if (link.receive(frame, now + status_period()) == IoStatus::closed)
+          break;
+        continue;
+      }
+      auto deadline = std::min(m_next_status, now + status_period());
+      if (m_state == protocol::RigState::running)
+        deadline = std::min(deadline, next_batch_due());
+      const IoStatus got = link.receive(frame, deadline);
+      if (got == IoStatus::closed)
+        break;
+      if (got == IoStatus::ok && !drop())
+        handle(frame);
+      if (!m_open)
+        break;
+      tick();
+    }
+    if (m_state == protocol::RigState::running) {
+      m_open = false;  // nobody to tell
+      latch({RigFaultCode::communication, true, "rig: the link closed mid-run; motion stopped"});
+    }
+    m_link = nullptr;
+  }
+
+  /// Serves a TCP listener: one client after another until `stop`.
+  void serve(TcpListener& listener, const std::atomic<bool>& stop) {
+    while (!stop.load(std::memory_order_relaxed)) {
+      Transport client = listener.accept(SteadyClock::now() + status_period());
+      if (!client.is_open())
+        continue;
+      detail::RigLink link(std::move(client));
+      serve(link, stop);
+    }
+  }
+
+ private:
+  using Clock = SteadyClock;
+
+  std::chrono::milliseconds status_period() const {
+    return std::chrono::milliseconds(m_params.status_period_ms);
+  }
+
+  bool chance(double p) noexcept { return p > 0.0 && detail::uniform01(m_injector) < p; }
+  bool drop() noexcept { return chance(m_params.drop_rate); }
+
+  protocol::Snapshot snapshot() const noexcept {
+    return {m_state, m_fault ? protocol::wire_code(m_fault->code) : std::uint8_t{0},
+            m_fault && m_fault->recoverable, m_held_z_m};
+  }
+
+  /// Sends one frame through the fault injector; counts it for the one-shot injections.
+  void send(const protocol::Message& message) {
+    if (!m_open)
+      return;
+    ++m_frames_sent;
+    if (m_params.delay_ms > 0)
+      std::this_thread::sleep_for(std::chrono::milliseconds(m_params.delay_ms));
+    const auto bytes = m_link->encode(message, ++m_seq);
+    const auto deadline = Clock::now() + std::chrono::milliseconds(m_watchdog_ms);
+    if (!drop()) {
+      if (chance(m_params.corrupt_rate)) {
+        const auto at = static_cast<std::size_t>(detail::uniform01(m_injector) *
+                                                 static_cast<double>(bytes.size() - 1));
+        bytes[at] ^= static_cast<std::uint8_t>(1u << (m_frames_sent % 8));
+      }
+      const int copies = chance(m_params.duplicate_rate) ? 2 : 1;
+      for (int c = 0; c < copies; ++c) {
+        if (m_link->write(bytes, deadline) == IoStatus::closed)
+          m_open = false;
+      }
+    }
+    if (m_frames_sent == m_params.disconnect_after) {
+      m_link->transport().close();
+      m_open = false;
+    }
+    if (m_frames_sent == m_params.stall_after)
+      m_stalled = true;
+    if (m_frames_sent == m_params.fault_after) {
+      latch({RigFaultCode::hardware, false,
+             "rig-sim: injected hardware fault (--fault-after " +
+                 std::to_string(m_params.fault_after) + ")"});
+    }
+  }
+
+  void send_status() {
+    protocol::Status s;
+    s.snapshot = snapshot();
+    s.run_seq = m_run_seq;
+    s.recorded_samples = static_cast<std::uint32_t>(m_record.size());
+    s.start_time_s = m_record.start_time_s;
+    if (m_fault)
+      s.detail.assign(m_fault->detail);
+    m_next_status = Clock::now() + status_period();
+    send(s);
+  }
+
+  /// Latches `fault`: the motion stops and parks, the upload is discarded.
+  void latch(RigFault fault) {
+    const bool was_faulted = m_fault.has_value();
+    if (m_state == protocol::RigState::running || !was_faulted) {
+      (void)m_plate.stop();
+      m_held_z_m = 0.0;
+    }
+    if (!was_faulted)
+      m_fault = std::move(fault);
+    m_state = protocol::RigState::fault;
+    m_upload_size = 0;
+    m_received = 0;
+    if (!m_in_latch) {
+      m_in_latch = true;
+      send_status();
+      m_in_latch = false;
+    }
+  }
+
+  void handle(const protocol::Frame& frame) {
+    using namespace protocol;
+    m_last_host = Clock::now();
+    if (const auto* hello = std::get_if<Hello>(&frame.message)) {
+      m_watchdog_ms = std::max<int>(hello->watchdog_ms, 1);
+      m_last_command = frame.seq;
+      m_have_reply = false;
+      HelloReply reply;
+      reply.nonce = hello->nonce;
+      reply.info = m_plate.info();
+      reply.max_trajectory_samples = max_samples();
+      reply.snapshot = snapshot();
+      send(reply);
+      return;
+    }
+    const Type type = type_of(frame.message);
+    if (!is_command(type))
+      return;  // heartbeats only feed the watchdog; rig-to-host types are ignored
+    if (m_have_reply && frame.seq == m_last_command) {
+      send(m_reply);  // a retry: answer again, do not act again
+      return;
+    }
+    if (m_have_reply && frame.seq < m_last_command)
+      return;  // stale
+    m_last_command = frame.seq;
+    m_reply = execute(frame);
+    m_have_reply = true;
+    send(m_reply);
+    if (m_state == RigState::running && m_announce_run) {
+      m_announce_run = false;
+      send_status();
+    }
+  }
+
+  std::uint32_t max_samples() const noexcept {
+    const double n = m_plate.info().limits.max_period_s * m_plate.info().sample_rate_hz;
+    return static_cast<std::uint32_t>(
+        std::min(std::floor(n) + 1.0, static_cast<double>(protocol::kMaxTrajectorySamples)));
+  }
+
+  protocol::Message nack(const protocol::Frame& f, protocol::NackCode code,
+                         std::string_view text = {}) const {
+    protocol::Nack n{.command_seq = f.seq, .code = code, .snapshot = snapshot()};
+    n.detail.assign(text.empty() && code == protocol::NackCode::fault_latched && m_fault
+                        ? std::string_view(m_fault->detail)
+                        : text);
+    return n;
+  }
+  protocol::Message ack(const protocol::Frame& f) const {
+    return protocol::Ack{.command_seq = f.seq, .snapshot = snapshot()};
+  }
+
+  protocol::Message execute(const protocol::Frame& f) {
+    using namespace protocol;
+    const bool running = m_state == RigState::running;
+    const bool faulted = m_state == RigState::fault;
+    if (std::holds_alternative<Stop>(f.message)) {
+      m_state = faulted ? RigState::fault : RigState::idle;
+      (void)m_plate.stop();
+      m_held_z_m = 0.0;
+      return ack(f);
+    }
+    if (std::holds_alternative<EmergencyStop>(f.message)) {
+      latch({RigFaultCode::emergency_stop, false, "rig: emergency stop requested by the host"});
+      return ack(f);
+    }
+    if (std::holds_alternative<ClearFault>(f.message)) {
+      if (!faulted)
+        return ack(f);
+      if (!m_fault->recoverable && m_fault->code != RigFaultCode::emergency_stop)
+        return nack(f, NackCode::not_recoverable, m_fault->detail);
+      m_fault.reset();
+      m_state = RigState::idle;
+      return ack(f);
+    }
+    if (running)
+      return nack(f, NackCode::busy, "rig: running; stop first");
+    if (faulted)
+      return nack(f, NackCode::fault_latched);
+    if (const auto* begin = std::get_if<TrajectoryBegin>(&f.message)) {
+      m_upload_size = 0;
+      if (begin->samples == 0 || begin->samples > max_samples())
+        return nack(f, NackCode::too_large,
+                    "rig: a trajectory holds 1 to " + std::to_string(max_samples()) + " samples");
+      m_upload.resize(begin->samples);  // bounded by max_samples()
+      m_upload_size = begin->samples;
+      m_upload_period_s = begin->period_s;
+      m_upload_crc = begin->crc32;
+      m_received = 0;
+      return ack(f);
+    }
+    if (const auto* chunk = std::get_if<TrajectoryChunk>(&f.message)) {
+      if (m_upload_size == 0)
+        return nack(f, NackCode::no_trajectory, "rig: chunk without trajectory_begin");
+      if (chunk->offset != m_received || chunk->count > m_upload_size - m_received)
+        return nack(f, NackCode::out_of_order,
+                    "rig: expected the chunk at offset " + std::to_string(m_received));
+      std::copy_n(chunk->setpoints_m.begin(), chunk->count, m_upload.begin() + m_received);
+      m_received += chunk->count;
+      return ack(f);
+    }
+    const auto& start = std::get<Start>(f.message);
+    if (m_upload_size == 0 || m_received != m_upload_size)
+      return nack(f, NackCode::no_trajectory, "rig: start without a complete upload");
+    const std::span<const double> setpoints(m_upload.data(), m_upload_size);
+    m_upload_size = 0;  // one upload, one run: a fault never leaves a stale trajectory behind
+    if (crc32_of(setpoints) != m_upload_crc)
+      return nack(f, NackCode::checksum, "rig: the trajectory's CRC-32 does not match");
+    const RunRequest request{.period_s = m_upload_period_s,
+                             .periods = start.periods,
+                             .settling_periods = start.settling_periods};
+    try {
+      check_trajectory(m_plate.info(), setpoints, request, m_held_z_m);
+    } catch (const InvalidArgument& e) {
+      return nack(f, NackCode::limit_violation, e.what());
+    }
+    m_run_seq = f.seq;
+    const RigStatus status = m_plate.run(setpoints, request, m_record);
+    if (!status.ok()) {
+      m_record.resize(0);
+      m_held_z_m = 0.0;  // MockPlate parks after a fault
+      m_fault = status.fault();
+      m_state = RigState::fault;
+      m_announce_run = true;
+      return ack(f);
+    }
+    m_held_z_m = setpoints[0];
+    m_state = RigState::running;
+    m_announce_run = true;
+    m_next_sample = 0;
+    m_run_start = Clock::now();
+    m_settling_samples = setpoints.size() * static_cast<std::size_t>(start.settling_periods);
+    return ack(f);
+  }
+
+  /// When the next sample batch is due on the rig's clock.
+  Clock::time_point next_batch_due() const {
+    if (!m_params.realtime)
+      return Clock::now();
+    const std::size_t last =
+        m_settling_samples + std::min<std::size_t>(m_next_sample + protocol::kMaxBatchSamples,
+                                                   static_cast<std::size_t>(m_record.size()));
+    return m_run_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                             static_cast<double>(last) / m_plate.info().sample_rate_hz));
+  }
+
+  /// Streams due samples, finishes runs, feeds the watchdog and the heartbeat.
+  void tick() {
+    using namespace protocol;
+    if (m_state == RigState::running) {
+      if (Clock::now() - m_last_host > std::chrono::milliseconds(m_watchdog_ms)) {
+        latch({RigFaultCode::communication, true,
+               "rig: watchdog: no frame from the host for " + std::to_string(m_watchdog_ms) +
+                   " ms; motion stopped"});
+        return;
+      }
+      if (Clock::now() >= next_batch_due())
+        send_batch();
+      if (m_state == RigState::running &&
+          m_next_sample == static_cast<std::size_t>(m_record.size())) {
+        m_state = RigState::idle;
+        send_status();
+      }
+    }
+    if (m_open && Clock::now() >= m_next_status)
+      send_status();
+  }
+
+  void send_batch() {
+    protocol::SampleBatch batch;
+    batch.run_seq = m_run_seq;
+    batch.first_index = static_cast<std::uint32_t>(m_next_sample);
+    const std::size_t n = std::min(protocol::kMaxBatchSamples,
+                                   static_cast<std::size_t>(m_record.size()) - m_next_sample);
+    batch.count = static_cast<std::uint8_t>(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto i = static_cast<Index>(m_next_sample + k);
+      batch.samples[k] = {m_record.z_command_m(i), m_record.z_measured_m(i), m_record.x_rad(i),
+                          m_record.force_n(i)};
+    }
+    if (chance(m_params.nan_samples)) {
+      auto& s = batch.samples[static_cast<std::size_t>(detail::uniform01(m_injector) *
+                                                       static_cast<double>(n))];
+      if (detail::uniform01(m_injector) < 0.5)
+        s.force_n = std::numeric_limits<double>::quiet_NaN();
+      else
+        s.z_measured_m = 1.0e3;  // far beyond any heave travel
+    }
+    m_next_sample += n;
+    send(batch);
+  }
+
+  RigEmulatorParams m_params;
+  MockPlate m_plate;
+  Rng m_injector;
+  detail::RigLink* m_link = nullptr;
+  bool m_open = false;
+  bool m_stalled = false;
+  std::uint64_t m_frames_sent = 0;
+  std::uint32_t m_seq = 0;
+  int m_watchdog_ms = 200;
+  Clock::time_point m_last_host{}, m_next_status{}, m_run_start{};
+  std::uint32_t m_last_command = 0;
+  bool m_have_reply = false;
+  protocol::Message m_reply{};
+  protocol::RigState m_state = protocol::RigState::idle;
+  std::optional<RigFault> m_fault;
+  bool m_in_latch = false;
+  bool m_announce_run = false;
+  double m_held_z_m = 0.0;
+  std::vector<double> m_upload;
+  std::size_t m_upload_size = 0, m_received = 0;
+  double m_upload_period_s = 1.0;
+  std::uint32_t m_upload_crc = 0;
+  std::uint32_t m_run_seq = 0;
+  StrokeRecord m_record;
+  std::size_t m_next_sample = 0, m_settling_samples = 0;
+};
+
+}  // namespace wpg

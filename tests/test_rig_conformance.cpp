@@ -1,0 +1,611 @@
+// One RigInterface conformance suite, run against MockPlate in-process and against PlateDriver
+// talking to a RigEmulator (the engine of wpg-rig-sim) over TCP and over a pseudo-terminal; then
+// one test per fault scenario, and the equivalence of learning through the driver with learning
+// on the in-process MockPlate.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <wpg/rig/plate_driver.hpp>
+#include <wpg/rig/rig_emulator.hpp>
+#include <wpg/wpg.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using wpg::PlateDriver;
+using wpg::RigEmulatorParams;
+using wpg::RigFaultCode;
+
+constexpr std::uint64_t kSeed = 11;
+
+/// A RigEmulator serving a loopback TCP port on its own thread.
+class TcpEmulator {
+ public:
+  explicit TcpEmulator(RigEmulatorParams params = {.plate = {.seed = kSeed}})
+      : m_emulator(params), m_thread([this] { m_emulator.serve(m_listener, m_stop); }) {}
+  ~TcpEmulator() { halt(); }
+  std::string address() const { return m_listener.address(); }
+  /// Stops the thread; afterwards plate() may be read.
+  void halt() {
+    m_stop = true;
+    if (m_thread.joinable())
+      m_thread.join();
+  }
+  const wpg::MockPlate& plate() const { return m_emulator.plate(); }
+
+ private:
+  wpg::RigEmulator m_emulator;
+  wpg::TcpListener m_listener;
+  std::atomic<bool> m_stop{false};
+  std::thread m_thread;
+};
+
+/// A RigEmulator serving a pseudo-terminal on its own thread.
+class PtyEmulator {
+ public:
+  explicit PtyEmulator(RigEmulatorParams params = {.plate = {.seed = kSeed}})
+      : m_emulator(params),
+        m_pty(wpg::open_pty()),
+        m_link(std::move(m_pty.master)),
+        m_thread([this] {
+          while (!m_stop)
+            m_emulator.serve(m_link, m_stop);
+        }) {}
+  ~PtyEmulator() {
+    m_stop = true;
+    m_thread.join();
+  }
+  std::string address() const { return "serial:" + m_pty.path + "@115200"; }
+
+ private:
+  wpg::RigEmulator m_emulator;
+  wpg::Pty m_pty;
+  wpg::detail::RigLink m_link;
+  std::atomic<bool> m_stop{false};
+  std::thread m_thread;
+};
+
+// ----- the rigs under the conformance suite -----
+
+struct MockRig {
+  wpg::MockPlate plate{{.seed = kSeed}};
+  wpg::MockPlate& rig() { return plate; }
+};
+struct TcpDriverRig {
+  TcpEmulator emulator;
+  PlateDriver driver = PlateDriver::open(emulator.address());
+  PlateDriver& rig() { return driver; }
+};
+struct PtyDriverRig {
+  PtyEmulator emulator;
+  PlateDriver driver = PlateDriver::open(emulator.address());
+  PlateDriver& rig() { return driver; }
+};
+
+/// One period of A sin(2 pi t / T) at the rig's rate.
+std::vector<double> sine(const wpg::RigInfo& info, double amplitude_m, double period_s) {
+  std::vector<double> z;
+  wpg::sample_trajectory(
+      [&](double t) { return amplitude_m * std::sin(2.0 * std::numbers::pi * t / period_s); },
+      period_s, info, z);
+  return z;
+}
+
+void expect_same_record(const wpg::StrokeRecord& a, const wpg::StrokeRecord& b) {
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.start_time_s, b.start_time_s);
+  EXPECT_EQ(a.sample_rate_hz, b.sample_rate_hz);
+  EXPECT_EQ(a.period_s, b.period_s);
+  EXPECT_EQ(a.periods, b.periods);
+  for (wpg::Index i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.z_command_m(i), b.z_command_m(i)) << i;
+    ASSERT_EQ(a.z_measured_m(i), b.z_measured_m(i)) << i;
+    ASSERT_EQ(a.x_rad(i), b.x_rad(i)) << i;
+    ASSERT_EQ(a.force_n(i), b.force_n(i)) << i;
+  }
+}
+
+template <class T>
+class RigConformance : public ::testing::Test {
+ protected:
+  T fixture;
+  /// The same plate in-process: every rig must produce its records bit for bit.
+  wpg::MockPlate reference{{.seed = kSeed}};
+};
+
+using Rigs = ::testing::Types<MockRig, TcpDriverRig, PtyDriverRig>;
+class RigNames {
+ public:
+  template <class T>
+  static std::string GetName(int) {
+    if constexpr (std::is_same_v<T, MockRig>)
+      return "MockPlate";
+    else if constexpr (std::is_same_v<T, TcpDriverRig>)
+      return "PlateDriverTcp";
+    else
+      return "PlateDriverPty";
+  }
+};
+TYPED_TEST_SUITE(RigConformance, Rigs, RigNames);
+
+TYPED_TEST(RigConformance, ReportsTheRigsInformationExactly) {
+  auto& rig = this->fixture.rig();
+  static_assert(wpg::RigInterface<std::remove_reference_t<decltype(rig)>>);
+  const wpg::RigInfo& info = rig.info();
+  const wpg::RigInfo& truth = this->reference.info();
+  EXPECT_NO_THROW(info.limits.validate());
+  EXPECT_EQ(info.sample_rate_hz, truth.sample_rate_hz);
+  EXPECT_EQ(info.plate_mass_kg, truth.plate_mass_kg);
+  EXPECT_EQ(info.lever_radius_m, truth.lever_radius_m);
+  EXPECT_EQ(info.limits.max_abs_z_m, truth.limits.max_abs_z_m);
+  EXPECT_EQ(info.limits.max_abs_velocity_m_s, truth.limits.max_abs_velocity_m_s);
+  EXPECT_EQ(info.limits.max_abs_acceleration_m_s2, truth.limits.max_abs_acceleration_m_s2);
+  EXPECT_EQ(info.limits.min_period_s, truth.limits.min_period_s);
+  EXPECT_EQ(info.limits.max_period_s, truth.limits.max_period_s);
+  EXPECT_EQ(info.limits.max_periods, truth.limits.max_periods);
+}
+
+TYPED_TEST(RigConformance, RunRecordsThePeriodsAfterSettlingBitForBitAsTheMock) {
+  auto& rig = this->fixture.rig();
+  const auto z = sine(rig.info(), 0.02, 0.5);
+  const wpg::RunRequest request{.period_s = 0.5, .periods = 2, .settling_periods = 1};
+  wpg::StrokeRecord record, expected;
+  for (int run = 0; run < 2; ++run) {  // the plate's state carries over between runs
+    ASSERT_TRUE(rig.run(z, request, record).ok());
+    ASSERT_TRUE(this->reference.run(z, request, expected).ok());
+    ASSERT_EQ(record.size(), 1000);  // 2 recorded periods of 500 samples; settling not recorded
+    EXPECT_NO_THROW(record.validate());
+    for (wpg::Index i = 0; i < record.size(); ++i) {
+      ASSERT_EQ(record.z_command_m(i), z[static_cast<std::size_t>(i) % z.size()]);
+      ASSERT_LT(std::abs(record.z_measured_m(i) - record.z_command_m(i)), 0.01);
+    }
+    expect_same_record(record, expected);
+  }
+  EXPECT_GT(record.start_time_s, 1.5);  // the second run's recording starts after 2.5 s played
+}
+
+TYPED_TEST(RigConformance, ReusesTheRecordsStorage) {
+  auto& rig = this->fixture.rig();
+  const auto z = sine(rig.info(), 0.02, 0.5);
+  wpg::StrokeRecord record;
+  ASSERT_TRUE(rig.run(z, {.period_s = 0.5}, record).ok());
+  const double* data = record.force_n.data();
+  ASSERT_TRUE(rig.run(z, {.period_s = 0.5}, record).ok());
+  EXPECT_EQ(record.force_n.data(), data);
+}
+
+TYPED_TEST(RigConformance, RejectsATrajectoryBeyondTheLimitsBeforeAnythingMoves) {
+  auto& rig = this->fixture.rig();
+  wpg::StrokeRecord record, expected;
+  const auto too_high = sine(rig.info(), 0.06, 0.5);  // max_abs_z_m = 0.05
+  try {
+    (void)rig.run(too_high, {.period_s = 0.5}, record);
+    FAIL() << "no exception";
+  } catch (const wpg::InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_abs_z_m"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)rig.run(too_high, {.period_s = 0.25}, record), wpg::InvalidArgument);
+  const auto z = sine(rig.info(), 0.02, 0.5);
+  EXPECT_THROW((void)rig.run(z, {.period_s = 0.5, .periods = 0}, record), wpg::InvalidArgument);
+  // Nothing moved: the next run matches a plate that never saw the bad ones.
+  ASSERT_TRUE(rig.run(z, {.period_s = 0.5}, record).ok());
+  ASSERT_TRUE(this->reference.run(z, {.period_s = 0.5}, expected).ok());
+  expect_same_record(record, expected);
+}
+
+TYPED_TEST(RigConformance, StopIsSafeAtAnyTimeAndParksTheHeave) {
+  auto& rig = this->fixture.rig();
+  EXPECT_TRUE(rig.stop().ok());
+  // A cosine starts at +A: unreachable from rest at 0, reachable after... never; it needs a ramp.
+  std::vector<double> z;
+  wpg::sample_trajectory([](double t) { return 0.02 * std::cos(2.0 * std::numbers::pi * t / 0.5); },
+                         0.5, rig.info(), z);
+  wpg::StrokeRecord record;
+  EXPECT_THROW((void)rig.run(z, {.period_s = 0.5}, record), wpg::InvalidArgument);
+  const auto s = sine(rig.info(), 0.02, 0.5);
+  ASSERT_TRUE(rig.run(s, {.period_s = 0.5}, record).ok());
+  EXPECT_TRUE(rig.stop().ok());
+  EXPECT_TRUE(rig.stop().ok());
+  ASSERT_TRUE(rig.run(s, {.period_s = 0.5}, record).ok());
+}
+
+// ----- fault scenarios: PlateDriver against a faulty emulator over TCP -----
+
+/// Short timeouts, so that every fault is reported within tens of milliseconds.
+constexpr wpg::PlateDriverParams kFast{.connect_timeout_ms = 2000,
+                                       .reply_timeout_ms = 20,
+                                       .retries = 4,
+                                       .silence_timeout_ms = 80,
+                                       .heartbeat_period_ms = 5,
+                                       .watchdog_ms = 40};
+
+RigEmulatorParams faulty(RigEmulatorParams p) {
+  p.plate = {.seed = kSeed};
+  return p;
+}
+
+/// Runs `runs` one-period trials of 0.2 s and returns their outcomes, each timed.
+struct Outcome {
+  wpg::RigStatus status;
+  double seconds;
+};
+std::vector<Outcome> run_trials(PlateDriver& driver, int runs, wpg::StrokeRecord& record) {
+  const auto z = sine(driver.info(), 0.02, 0.2);
+  std::vector<Outcome> out;
+  for (int i = 0; i < runs; ++i) {
+    const auto t0 = Clock::now();
+    wpg::RigStatus s = driver.run(z, {.period_s = 0.2}, record);
+    out.push_back({std::move(s), std::chrono::duration<double>(Clock::now() - t0).count()});
+  }
+  return out;
+}
+
+/// The longest a failing run may take: every command's retries, then a silence timeout.
+constexpr double kBound_s = 1.5;
+
+TEST(PlateDriverFaults, CorruptFramesAreDetectedAndEachRunEndsTypedInTime) {
+  TcpEmulator emu(faulty({.corrupt_rate = 0.05}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  int ok = 0;
+  for (const auto& o : run_trials(driver, 12, record)) {
+    EXPECT_LT(o.seconds, kBound_s);
+    if (o.status.ok()) {
+      ++ok;
+      EXPECT_NO_THROW(record.validate());
+    } else {
+      EXPECT_TRUE(o.status.fault().recoverable) << o.status.fault().detail;
+    }
+  }
+  EXPECT_GT(ok, 0);
+  EXPECT_GT(driver.stats().bad_frames, 0u);
+}
+
+TEST(PlateDriverFaults, DroppedFramesAreRetriedWithoutActingTwice) {
+  TcpEmulator emu(faulty({.drop_rate = 0.05}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  int played = 0;
+  bool ambiguous = false;
+  for (const auto& o : run_trials(driver, 12, record)) {
+    EXPECT_LT(o.seconds, kBound_s);
+    if (o.status.ok() || o.status.fault().detail.find("samples lost") != std::string::npos)
+      ++played;  // the rig played the trial (lost samples are telemetry: never resent)
+    else
+      ambiguous = true;
+    if (!o.status.ok()) {
+      EXPECT_TRUE(o.status.fault().recoverable) << o.status.fault().detail;
+    }
+  }
+  EXPECT_GT(driver.stats().retries + driver.stats().lost_frames, 0u);
+  emu.halt();
+  // Each trial plays 0.2 s on the plate's clock: a repeated start would have played it twice.
+  const double played_s = emu.plate().state().time_s;
+  if (ambiguous)
+    EXPECT_GE(played_s, 0.2 * played - 1e-9);
+  else
+    EXPECT_NEAR(played_s, 0.2 * played, 1e-9);
+}
+
+TEST(PlateDriverFaults, DuplicatedFramesAreDroppedAndRecordsStayExact) {
+  TcpEmulator emu(faulty({.duplicate_rate = 0.5}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::MockPlate reference({.seed = kSeed});
+  wpg::StrokeRecord record, expected;
+  const auto z = sine(driver.info(), 0.02, 0.2);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE(driver.run(z, {.period_s = 0.2}, record).ok());
+    ASSERT_TRUE(reference.run(z, {.period_s = 0.2}, expected).ok());
+    expect_same_record(record, expected);
+  }
+  EXPECT_GT(driver.stats().duplicate_frames, 0u);
+}
+
+TEST(PlateDriverFaults, ADelayPastTheTimeoutIsARecoverableTimeout) {
+  TcpEmulator emu(faulty({.delay_ms = 60}));
+  wpg::PlateDriverParams p = kFast;
+  p.retries = 1;
+  PlateDriver driver = PlateDriver::open(emu.address(), p);
+  wpg::StrokeRecord record;
+  const auto outcomes = run_trials(driver, 1, record);
+  ASSERT_FALSE(outcomes[0].status.ok());
+  EXPECT_EQ(outcomes[0].status.fault().code, RigFaultCode::timeout);
+  EXPECT_TRUE(outcomes[0].status.fault().recoverable);
+  EXPECT_LT(outcomes[0].seconds, 0.5);  // 2 attempts of 20 ms, not the 60 ms delay per frame
+}
+
+TEST(PlateDriverFaults, ADisconnectMidTrialIsNonRecoverableAndRepeats) {
+  TcpEmulator emu(faulty({.disconnect_after = 12}));  // hello, upload, start, then samples
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  const auto outcomes = run_trials(driver, 2, record);
+  for (const auto& o : outcomes) {
+    ASSERT_FALSE(o.status.ok());
+    EXPECT_EQ(o.status.fault().code, RigFaultCode::communication);
+    EXPECT_FALSE(o.status.fault().recoverable);
+    EXPECT_LT(o.seconds, kBound_s);
+  }
+  // The emulator is back for the next connection, with a recoverable fault latched mid-run.
+  PlateDriver again = PlateDriver::open(emu.address(), kFast);
+  EXPECT_TRUE(run_trials(again, 1, record)[0].status.ok());
+}
+
+TEST(PlateDriverFaults, AStalledRigIsARecoverableTimeout) {
+  TcpEmulator emu(faulty({.stall_after = 10}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  ASSERT_FALSE(o.status.ok());
+  EXPECT_EQ(o.status.fault().code, RigFaultCode::timeout);
+  EXPECT_TRUE(o.status.fault().recoverable);
+  EXPECT_LT(o.seconds, kBound_s);
+}
+
+TEST(PlateDriverFaults, AnInjectedHardwareFaultIsLatchedUntilAPersonActs) {
+  TcpEmulator emu(faulty({.fault_after = 9}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  for (const auto& o : run_trials(driver, 2, record)) {
+    ASSERT_FALSE(o.status.ok());
+    EXPECT_EQ(o.status.fault().code, RigFaultCode::hardware);
+    EXPECT_FALSE(o.status.fault().recoverable);
+    EXPECT_NE(o.status.fault().detail.find("--fault-after"), std::string::npos);
+  }
+  const wpg::RigStatus cleared = driver.clear_fault();
+  ASSERT_FALSE(cleared.ok());
+  EXPECT_EQ(cleared.fault().code, RigFaultCode::hardware);
+  EXPECT_TRUE(driver.stop().ok());  // stopping is always allowed
+}
+
+TEST(PlateDriverFaults, NanAndOutOfRangeSamplesAreARecoverableHardwareFault) {
+  TcpEmulator emu(faulty({.nan_samples = 1.0}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  for (const auto& o : run_trials(driver, 4, record)) {
+    ASSERT_FALSE(o.status.ok());
+    EXPECT_EQ(o.status.fault().code, RigFaultCode::hardware);
+    EXPECT_TRUE(o.status.fault().recoverable);
+    EXPECT_NE(o.status.fault().detail.find("implausible sample"), std::string::npos);
+  }
+}
+
+TEST(PlateDriverFaults, EmergencyStopLatchesUntilCleared) {
+  TcpEmulator emu;
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  ASSERT_TRUE(driver.emergency_stop().ok());
+  const auto o = run_trials(driver, 1, record)[0];
+  ASSERT_FALSE(o.status.ok());
+  EXPECT_EQ(o.status.fault().code, RigFaultCode::emergency_stop);
+  EXPECT_FALSE(o.status.fault().recoverable);
+  ASSERT_TRUE(driver.clear_fault().ok());
+  EXPECT_TRUE(run_trials(driver, 1, record)[0].status.ok());
+}
+
+// ----- the rig side, seen through a bare protocol client -----
+
+class RawClient {
+ public:
+  explicit RawClient(const std::string& address, std::uint16_t watchdog_ms = 200)
+      : m_link(wpg::open_transport(address, std::chrono::milliseconds(1000))) {
+    send(wpg::protocol::Hello{.watchdog_ms = watchdog_ms, .nonce = 5});
+    const auto reply = wait_for<wpg::protocol::HelloReply>();
+    info = reply.info;
+  }
+  std::uint32_t send(const wpg::protocol::Message& m) {
+    m_link.send(m, ++m_seq, Clock::now() + std::chrono::seconds(1));
+    return m_seq;
+  }
+  /// Sends `m` again with the last sequence number, as a retry does.
+  void resend(const wpg::protocol::Message& m) {
+    m_link.send(m, m_seq, Clock::now() + std::chrono::seconds(1));
+  }
+  template <class M>
+  M wait_for(std::chrono::milliseconds timeout = std::chrono::milliseconds(1000)) {
+    const auto deadline = Clock::now() + timeout;
+    wpg::protocol::Frame f;
+    while (m_link.receive(f, deadline) == wpg::IoStatus::ok) {
+      if (const auto* m = std::get_if<M>(&f.message))
+        return *m;
+    }
+    ADD_FAILURE() << "no message of the expected type";
+    return {};
+  }
+  /// Uploads `z` in chunks; returns the reply to the last.
+  void upload(const std::vector<double>& z, std::uint32_t crc) {
+    send(wpg::protocol::TrajectoryBegin{.period_s = static_cast<double>(z.size()) / 1000.0,
+                                        .samples = static_cast<std::uint32_t>(z.size()),
+                                        .crc32 = crc});
+    wait_for<wpg::protocol::Ack>();
+    for (std::size_t at = 0; at < z.size(); at += wpg::protocol::kMaxChunkSamples) {
+      wpg::protocol::TrajectoryChunk c;
+      c.offset = static_cast<std::uint32_t>(at);
+      c.count = static_cast<std::uint8_t>(std::min(wpg::protocol::kMaxChunkSamples, z.size() - at));
+      std::copy_n(z.begin() + static_cast<std::ptrdiff_t>(at), c.count, c.setpoints_m.begin());
+      send(c);
+      wait_for<wpg::protocol::Ack>();
+    }
+  }
+  wpg::RigInfo info;
+
+ private:
+  wpg::detail::RigLink m_link;
+  std::uint32_t m_seq = 0;
+};
+
+TEST(RigEmulator, NacksALimitViolationAndABadChecksumWithCodes) {
+  TcpEmulator emu;
+  RawClient client(emu.address());
+  const auto high = sine(client.info, 0.06, 0.2);
+  client.upload(high, wpg::protocol::crc32_of(high));
+  const std::uint32_t seq = client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 1});
+  const auto nack = client.wait_for<wpg::protocol::Nack>();
+  EXPECT_EQ(nack.command_seq, seq);
+  EXPECT_EQ(nack.code, wpg::protocol::NackCode::limit_violation);
+  EXPECT_NE(nack.detail.view().find("max_abs_z_m"), std::string_view::npos);
+  const auto z = sine(client.info, 0.02, 0.2);
+  client.upload(z, wpg::protocol::crc32_of(z) ^ 1u);
+  client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 1});
+  EXPECT_EQ(client.wait_for<wpg::protocol::Nack>().code, wpg::protocol::NackCode::checksum);
+  // The upload was consumed by the refused start: starting again needs a new upload.
+  client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 1});
+  EXPECT_EQ(client.wait_for<wpg::protocol::Nack>().code, wpg::protocol::NackCode::no_trajectory);
+}
+
+TEST(RigEmulator, RefusesOversizedUploadsWithoutAllocatingThem) {
+  TcpEmulator emu;
+  RawClient client(emu.address());
+  client.send(wpg::protocol::TrajectoryBegin{.period_s = 1.0, .samples = 0xFFFFFFFFu, .crc32 = 0});
+  EXPECT_EQ(client.wait_for<wpg::protocol::Nack>().code, wpg::protocol::NackCode::too_large);
+}
+
+TEST(RigEmulator, RepeatedCommandIsAnsweredAgainNotExecutedAgain) {
+  TcpEmulator emu;
+  RawClient client(emu.address());
+  const auto z = sine(client.info, 0.02, 0.2);
+  client.upload(z, wpg::protocol::crc32_of(z));
+  // Send the same Start frame twice (a retry): two acks, one run.
+  const wpg::protocol::Start start{.settling_periods = 0, .periods = 1};
+  const std::uint32_t seq = client.send(start);
+  client.resend(start);
+  EXPECT_EQ(client.wait_for<wpg::protocol::Ack>().command_seq, seq);
+  EXPECT_EQ(client.wait_for<wpg::protocol::Ack>().command_seq, seq);
+  wpg::protocol::Status status;
+  do {  // until the run has been streamed
+    status = client.wait_for<wpg::protocol::Status>();
+  } while (status.snapshot.state == wpg::protocol::RigState::running);
+  EXPECT_EQ(status.snapshot.state, wpg::protocol::RigState::idle);
+  emu.halt();
+  EXPECT_NEAR(emu.plate().state().time_s, 0.2, 1e-12);
+}
+
+TEST(RigEmulator, WatchdogStopsTheRunWhenTheHostGoesSilent) {
+  TcpEmulator emu(faulty({.realtime = true}));
+  {
+    RawClient client(emu.address(), 30);
+    const auto z = sine(client.info, 0.02, 0.5);
+    client.upload(z, wpg::protocol::crc32_of(z));
+    client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 2});  // a 1 s run
+    const auto t0 = Clock::now();
+    wpg::protocol::Status status;
+    do {
+      status = client.wait_for<wpg::protocol::Status>(std::chrono::milliseconds(500));
+    } while (status.snapshot.state == wpg::protocol::RigState::running);
+    const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+    EXPECT_EQ(status.snapshot.state, wpg::protocol::RigState::fault);
+    EXPECT_EQ(status.snapshot.fault_code, wpg::protocol::wire_code(RigFaultCode::communication));
+    EXPECT_TRUE(status.snapshot.recoverable);
+    EXPECT_NE(status.detail.view().find("watchdog"), std::string_view::npos);
+    EXPECT_GE(waited, 0.025);
+    EXPECT_LT(waited, 0.5);  // well before the 1 s run would have ended
+  }
+  // A driver clears the recoverable fault and runs afresh; its heartbeat keeps the watchdog fed.
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  EXPECT_TRUE(o.status.ok()) << o.status.fault().detail;
+  EXPECT_GE(o.seconds, 0.2);  // real time
+}
+
+// ----- learning through the driver -----
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() /
+           ("wpg_conformance_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+using Optimizer = wpg::ShellWeightPerturbation<5>;
+Optimizer make_optimizer() {
+  const auto w0 = wpg::SymmetricStroke::square();
+  return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
+                   {.learning_rate = 0.5, .goal = wpg::Goal::Maximize, .fixed_norm = w0.norm()});
+}
+const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
+
+template <class Rig>
+wpg::RunSummary learn(Rig& rig, const fs::path& log, std::uint64_t trials, bool resume = false) {
+  wpg::Learner<Rig, Optimizer> learner(rig, kStroke, make_optimizer(), {.trials = trials}, {}, {},
+                                       kSeed);
+  learner.set_log(log);
+  learner.set_checkpoint(fs::path(log) += ".ckpt");
+  if (resume)
+    learner.resume();
+  return learner.run();
+}
+
+TEST(PlateDriverLearning, SameSeedSameTrialLogAsTheInProcessMock) {
+  TempDir dir;
+  for (const double fault_probability : {0.0, 0.3}) {
+    const wpg::MockPlateParams plate{.seed = kSeed, .fault_probability = fault_probability};
+    wpg::MockPlate mock(plate);
+    const auto mock_log = dir.path / ("mock" + std::to_string(fault_probability) + ".csv");
+    const auto a = learn(mock, mock_log, 25);
+    TcpEmulator emu({.plate = plate});
+    PlateDriver driver = PlateDriver::open(emu.address());
+    const auto driver_log = dir.path / ("driver" + std::to_string(fault_probability) + ".csv");
+    const auto b = learn(driver, driver_log, 25);
+    EXPECT_EQ(a.ok, b.ok);
+    EXPECT_EQ(a.faults, b.faults);
+    EXPECT_EQ(read(mock_log), read(driver_log));
+    if (fault_probability > 0.0) {
+      EXPECT_GT(b.faults, 0u);  // the faults travelled too, with their text
+    }
+  }
+}
+
+TEST(PlateDriverLearning, ADisconnectLeavesLogAndCheckpointConsistentAndResumeCompletes) {
+  TempDir dir;
+  const auto log = dir.path / "log.csv";
+  TcpEmulator emu(faulty({.disconnect_after = 150}));  // in the third trial
+  {
+    PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+    const auto summary = learn(driver, log, 8);
+    EXPECT_EQ(summary.reason, wpg::StopReason::rig_fault);
+    ASSERT_TRUE(summary.fault.has_value());
+    EXPECT_FALSE(summary.fault->recoverable);
+    EXPECT_LT(summary.trials, 8u);
+  }
+  std::istringstream rows(read(log));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(rows, line);)
+    lines.push_back(line);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NE(lines.back().find("rig_fault"), std::string::npos);
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);  // the rig is back
+  const auto summary = learn(driver, log, 8, true);
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.trials, 8u);
+  std::istringstream all(read(log));
+  int count = 0;
+  for (std::string line; std::getline(all, line);)
+    ++count;
+  EXPECT_EQ(count, 9);  // header and 8 rows
+}
+
+}  // namespace
