@@ -6,6 +6,7 @@ project(wpg VERSION 0.1.0 DESCRIPTION "Model-free policy-gradient learning on ph
 option(WPG_BUILD_TESTS "Build the wpg test suite" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_BENCHMARKS "Build the wpg benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_EXAMPLES "Build the wpg examples and executables" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see scripts/run-fuzz.sh)" OFF)
 option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors in wpg's own targets" OFF)
 
@@ -42,6 +43,9 @@ if(WPG_BUILD_BENCHMARKS)
 endif()
 if(WPG_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(WPG_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(WPG_INSTALL)
