@@ -12,6 +12,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 #include <wpg/core/error.hpp>
@@ -38,7 +39,8 @@ struct RigEmulatorParams {
   double duplicate_rate = 0.0;
   /// Delay before every sent frame [ms].
   int delay_ms = 0;
-  /// Close the connection once, after sending this many frames in total (0: never).
+  /// Close the connection once, after sending this many frames in total (0: never); on a serial
+  /// line, drop the session instead (the host then times out).
   std::uint64_t disconnect_after = 0;
   /// Stop answering once, after sending this many frames in total, until the host disconnects
   /// (0: never).
@@ -161,7 +163,10 @@ class RigEmulator {
       }
     }
     if (m_frames_sent == m_params.disconnect_after) {
-      m_link->transport().close();
+      // A socket is closed; a serial line cannot be, so the controller resets its session
+      // instead and the host hears nothing more on it.
+      if (!::isatty(m_link->transport().fd()))
+        m_link->transport().close();
       m_open = false;
     }
     if (m_frames_sent == m_params.stall_after)
