@@ -237,7 +237,7 @@ class RigEmulator {
     m_reply = execute(frame);
     m_have_reply = true;
     send(m_reply);
-    if (m_state == RigState::running && m_announce_run) {
+    if (m_announce_run) {  // the run began, or faulted at once
       m_announce_run = false;
       send_status();
     }
