@@ -519,6 +519,55 @@ TEST(RigEmulator, WatchdogStopsTheRunWhenTheHostGoesSilent) {
   EXPECT_GE(o.seconds, 0.2);  // real time
 }
 
+// ----- addresses and listeners -----
+
+TEST(RigAddress, ParsesTcpAndSerialAndRejectsTheRestWithTheAcceptedForms) {
+  const auto tcp = wpg::parse_rig_address("tcp://localhost:5555");
+  EXPECT_EQ(tcp.kind, wpg::RigAddress::Kind::tcp);
+  EXPECT_EQ(tcp.host_or_path, "localhost");
+  EXPECT_EQ(tcp.port, 5555);
+  const auto serial = wpg::parse_rig_address("serial:/dev/ttyUSB0@921600");
+  EXPECT_EQ(serial.kind, wpg::RigAddress::Kind::serial);
+  EXPECT_EQ(serial.host_or_path, "/dev/ttyUSB0");
+  EXPECT_EQ(serial.baud, 921600);
+  EXPECT_EQ(wpg::parse_rig_address("serial:/dev/pts/3").baud, 115200);
+  for (const char* bad :
+       {"udp://x:1", "tcp://host", "tcp://:80", "tcp://h:99999", "serial:", "serial:/dev/x@fast"}) {
+    try {
+      (void)wpg::parse_rig_address(bad);
+      ADD_FAILURE() << bad;
+    } catch (const wpg::InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("tcp://HOST:PORT or serial:PATH[@BAUD]"),
+                std::string::npos);
+    }
+  }
+  EXPECT_THROW(wpg::open_serial("/dev/null", 12345), wpg::InvalidArgument);
+  EXPECT_THROW(wpg::open_serial("/nonexistent/tty"), wpg::IoError);
+}
+
+TEST(TcpListener, BindsLoopbackByDefault) {
+  wpg::TcpListener listener;
+  EXPECT_EQ(listener.address().rfind("tcp://127.0.0.1:", 0), 0u);
+  EXPECT_GT(listener.port(), 0);
+  // Nobody there: accept() gives up at its deadline, connect fails with the address named.
+  EXPECT_FALSE(listener.accept(Clock::now() + std::chrono::milliseconds(5)).is_open());
+  try {
+    (void)PlateDriver::open("tcp://127.0.0.1:1", {.connect_timeout_ms = 100});
+    ADD_FAILURE() << "connected to port 1";
+  } catch (const wpg::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("tcp://127.0.0.1:1"), std::string::npos);
+  }
+}
+
+TEST(PlateDriver, ASilentPeerFailsTheHandshakeWithinItsTimeout) {
+  wpg::TcpListener listener;  // accepts into its backlog but never answers
+  const auto t0 = Clock::now();
+  EXPECT_THROW((void)PlateDriver::open(listener.address(),
+                                       {.connect_timeout_ms = 60, .reply_timeout_ms = 20}),
+               wpg::IoError);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 0.5);
+}
+
 // ----- learning through the driver -----
 
 struct TempDir {
