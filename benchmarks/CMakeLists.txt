@@ -24,3 +24,7 @@ target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11 
 # reward_signals: the CSV behind docs/figures/reward_signals.png (docs/reward.md).
 add_executable(reward_signals reward_signals.cpp)
 target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+
+# learning_curves: the paper's learning results (Figs. 5-7) on MockPlate (docs/learning.md).
+add_executable(learning_curves learning_curves.cpp)
+target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
