@@ -71,6 +71,13 @@ struct MonteCarloParams {
   }
 };
 
+/// What monte_carlo() needs of a cost: `c(w)` returns something convertible to double for a
+/// `const Vector<N>&`, and `C` is copyable (every batch calls its own copy).
+template <class C, int N>
+concept CostFunction = std::copy_constructible<C> && requires(C& c, const Vector<N>& w) {
+  { c(w) } -> std::convertible_to<double>;
+};
+
 /// A Monte-Carlo estimate with its standard error and the interval value +- z * standard_error.
 struct Estimate {
   double value = 0.0;
@@ -130,11 +137,10 @@ namespace wpg::snr {
 ///
 /// Throws InvalidArgument for a sampler of dimension < 2, a w0 of the wrong size or not finite,
 /// bad params, and a gradient (given or finite-difference) that is not finite or is zero.
-template <Sampler S, class Cost>
-requires std::copy_constructible<S> && std::copy_constructible<Cost> && std::invocable < Cost&,
-    const Vector<S::Dim>
-& > MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S::Dim>& w0,
-                                 const MonteCarloParams<S::Dim>& params = {}) {
+template <Sampler S, CostFunction<S::Dim> Cost>
+MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S::Dim>& w0,
+                             const MonteCarloParams<S::Dim>& params = {}) {
+  static_assert(std::copy_constructible<S>, "monte_carlo copies the sampler for every batch");
   constexpr int Dim = S::Dim;
   constexpr const char* kWho = "snr::monte_carlo";
   const Index dim = sampler.dim();
