@@ -112,18 +112,11 @@ std::vector<double> sine_setpoints() {
   return setpoints;
 }
 
-wpg::MockPlateParams noise_free() {
-  wpg::MockPlateParams params;
-  params.turbulence_intensity = 0.0;
-  params.force_noise_n = 0.0;
-  return params;
-}
-
 void BM_MockPlate_OneFlap_Triangle(benchmark::State& state) {
   run_flaps(state, wpg::MockPlateParams{}, triangle_setpoints());
 }
 void BM_MockPlate_OneFlap_NoiseFreeSine(benchmark::State& state) {
-  run_flaps(state, noise_free(), sine_setpoints());
+  run_flaps(state, wpg::MockPlateParams{}.noise_free(), sine_setpoints());
 }
 
 }  // namespace

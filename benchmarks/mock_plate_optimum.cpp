@@ -24,14 +24,6 @@ using Parameters = wpg::SymmetricStroke::Parameters;
 
 constexpr int kSettlingPeriods = 15;  // steady state from rest: the rotation settles in ~5 s
 
-/// The noise-free plate: no turbulence, no load-cell noise.
-wpg::MockPlateParams noise_free() {
-  wpg::MockPlateParams params;
-  params.turbulence_intensity = 0.0;
-  params.force_noise_n = 0.0;
-  return params;
-}
-
 struct Evaluation {
   double reward = 0.0;
   wpg::MockPlateTruth truth{};
@@ -39,20 +31,14 @@ struct Evaluation {
 
 /// Steady one-period reward of stroke w, from rest; strokes beyond the rig's limits score 0.
 Evaluation evaluate(const wpg::SymmetricStroke& stroke, const Parameters& w) {
-  static std::vector<double> setpoints;
-  static wpg::StrokeRecord record;
-  wpg::MockPlate plate(noise_free());
   try {
     const auto z = stroke.waveform(w);
-    wpg::sample_trajectory(z, z.period(), plate.info(), setpoints);
-    const wpg::RunRequest request{
-        .period_s = z.period(), .periods = 1, .settling_periods = kSettlingPeriods};
-    if (!plate.run(setpoints, request, record))
-      return {};
+    const auto truth = wpg::steady_state_truth(wpg::MockPlateParams{}.noise_free(), z, z.period(),
+                                               kSettlingPeriods);
+    return truth ? Evaluation{truth->reward, *truth} : Evaluation{};
   } catch (const wpg::InvalidArgument&) {
     return {};
   }
-  return {plate.truth().reward, plate.truth()};
 }
 
 /// Nelder-Mead (standard coefficients 1, 2, 1/2, 1/2) maximising the reward, from a simplex of

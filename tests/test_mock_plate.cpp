@@ -12,18 +12,18 @@
 #include <Eigen/QR>
 #include <gtest/gtest.h>
 
+#include "mock_plate_optimum.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
+
+using wpg::testing::recorded;
 
 using Parameters = wpg::SymmetricStroke::Parameters;
 constexpr double kPi = std::numbers::pi;
 
 wpg::MockPlateParams noise_free() {
-  wpg::MockPlateParams params;
-  params.turbulence_intensity = 0.0;
-  params.force_noise_n = 0.0;
-  return params;
+  return wpg::MockPlateParams{}.noise_free();
 }
 
 /// One period of the stroke w at the default amplitude and period, sampled at the plate's rate.
@@ -51,39 +51,10 @@ void run_ok(wpg::MockPlate& plate, const std::vector<double>& setpoints, double 
 
 /// Steady reward of stroke w on the noise-free plate.
 double steady_reward(const Parameters& w) {
-  wpg::MockPlate plate(noise_free());
-  wpg::StrokeRecord record;
-  run_ok(plate, stroke_setpoints(plate, w), 1.0, 1, 15, record);
-  return plate.truth().reward;
-}
-
-/// The optimum recorded by benchmarks/mock_plate_optimum in docs/figures/mock_plate_optimum.csv.
-struct RecordedRow {
-  Parameters w;
-  double reward = 0.0;
-};
-RecordedRow recorded(const std::string& name) {
-  const char* root = std::getenv("WPG_SOURCE_DIR");
-  const std::string path =
-      std::string(root != nullptr ? root : ".") + "/docs/figures/mock_plate_optimum.csv";
-  std::ifstream in(path);
-  EXPECT_TRUE(in.good()) << "cannot read " << path;
-  std::string line;
-  while (std::getline(in, line)) {
-    std::stringstream row(line);
-    std::string field;
-    std::getline(row, field, ',');
-    if (field != name)
-      continue;
-    RecordedRow out;
-    for (int i = 0; i < 6; ++i) {
-      std::getline(row, field, ',');
-      (i < 5 ? out.w(i) : out.reward) = std::stod(field);
-    }
-    return out;
-  }
-  ADD_FAILURE() << "no row " << name << " in " << path;
-  return {};
+  const auto z = wpg::SymmetricStroke().waveform(w);
+  const auto truth = wpg::steady_state_truth(noise_free(), z, z.period());
+  EXPECT_TRUE(truth.has_value());
+  return truth ? truth->reward : 0.0;
 }
 
 double r_squared(const std::vector<double>& x, const std::vector<double>& y) {
@@ -415,7 +386,7 @@ TEST(MockPlate, TriangleBeatsSineBeatsSquare) {
 }
 
 TEST(MockPlate, RecordedOptimumIsATriangleLikeLocalMaximum) {
-  const RecordedRow optimum = recorded("optimum");
+  const auto optimum = recorded("optimum");
   const double reward = steady_reward(optimum.w);
   EXPECT_NEAR(reward, optimum.reward, 1e-4 * optimum.reward);  // the CSV matches the model
   EXPECT_GT(reward, steady_reward(wpg::SymmetricStroke::triangle()));

@@ -10,9 +10,11 @@
 #include <cstdint>
 #include <istream>
 #include <numbers>
+#include <optional>
 #include <ostream>
 #include <span>
 #include <string>
+#include <vector>
 
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
@@ -101,6 +103,15 @@ struct MockPlateParams {
   RigLimits limits{};
 
   /// Throws InvalidArgument naming the first bad field.
+  /// These parameters without turbulence and load-cell noise: the deterministic plate on which
+  /// optima and convergence are measured.
+  MockPlateParams noise_free() const {
+    MockPlateParams params = *this;
+    params.turbulence_intensity = 0.0;
+    params.force_noise_n = 0.0;
+    return params;
+  }
+
   void validate() const {
     constexpr const char* kWho = "MockPlateParams";
     detail::require_positive(kWho, "length_m", length_m);
@@ -512,5 +523,23 @@ class MockPlate {
 };
 
 static_assert(RigInterface<MockPlate>);
+
+/// The ground truth of one period of the waveform `z` (a callable t [s] -> z [m] of period
+/// `period_s`) played on a fresh plate with `params` after `settling_periods` periods from rest:
+/// the steady-state reward of a stroke. Empty if the plate faulted; throws InvalidArgument (see
+/// check_trajectory()) for a stroke beyond the rig's limits.
+template <class Waveform>
+std::optional<MockPlateTruth> steady_state_truth(const MockPlateParams& params, const Waveform& z,
+                                                 double period_s, int settling_periods = 15) {
+  MockPlate plate(params);
+  std::vector<double> setpoints;
+  sample_trajectory(z, period_s, plate.info(), setpoints);
+  StrokeRecord record;
+  const RunRequest request{
+      .period_s = period_s, .periods = 1, .settling_periods = settling_periods};
+  if (!plate.run(setpoints, request, record))
+    return std::nullopt;
+  return plate.truth();
+}
 
 }  // namespace wpg
