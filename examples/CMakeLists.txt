@@ -3,8 +3,8 @@ find_package(CLI11 CONFIG REQUIRED)
 add_executable(wpg-quadratic quadratic.cpp)
 target_link_libraries(wpg-quadratic PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
 
-add_executable(wpg-stroke-surrogate stroke_surrogate.cpp)
-target_link_libraries(wpg-stroke-surrogate PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+add_executable(wpg-learn wpg_learn.cpp)
+target_link_libraries(wpg-learn PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
 
 # wpg-rig-sim: the plate controller emulator behind the rig protocol (docs/protocol.md).
 add_executable(wpg-rig-sim wpg_rig_sim.cpp)

@@ -1,0 +1,434 @@
+// wpg-learn: learns the heave stroke of the heaving plate (paper sec. 6) on a rig, by weight
+// perturbation on the inverse cost of transport. Defaults are the paper's final configuration:
+// shell sampling at 4 % of |w|, one-flap online trials, from a smoothed square wave.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <wpg/wpg.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using Parameters = wpg::SymmetricStroke::Parameters;
+
+struct Options {
+  std::string rig = "mock";
+  std::string sampler = "shell";
+  double radius = wpg::StrokeLearningParams{}.radius_fraction;
+  double sigma = 0.0;  // 0: matched to the radius, radius / sqrt(5)
+  double learning_rate = wpg::StrokeLearningParams{}.learning_rate;
+  std::string baseline = "moving-average";
+  std::uint64_t trials = 400;
+  int periods_per_trial = 1;
+  int settle_periods = 0;
+  double amplitude = 0.03;
+  double period = 1.0;
+  std::string init = "square";
+  std::uint64_t seed = 1;
+  std::string log = "out/learn/log.csv";
+  std::string checkpoint;  // default: <log>.ckpt
+  bool resume = false;
+  bool overwrite = false;
+  std::string plot_dir;
+  bool quiet = false;
+
+  /// The settings a checkpoint must agree with to be resumed (everything but the file names,
+  /// the output options and the trial budget).
+  std::string fingerprint() const {
+    std::ostringstream os;
+    os << "rig=" << rig << " sampler=" << sampler << " radius=" << radius << " sigma=" << sigma
+       << " eta=" << learning_rate << " baseline=" << baseline << " k=" << periods_per_trial
+       << " s=" << settle_periods << " A=" << amplitude << " T=" << period << " init=" << init
+       << " seed=" << seed;
+    return os.str();
+  }
+};
+
+/// Thrown for a bad flag value found after parsing; main() turns it into exit code 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+Parameters parse_init(const std::string& init) {
+  if (init == "square")
+    return wpg::SymmetricStroke::square();
+  if (init == "sine")
+    return wpg::SymmetricStroke::sine();
+  if (init == "triangle")
+    return wpg::SymmetricStroke::triangle();
+  Parameters w;
+  std::istringstream in(init);
+  std::string item;
+  int n = 0;
+  while (std::getline(in, item, ',')) {
+    if (n == 5)
+      break;
+    try {
+      std::size_t used = 0;
+      w(n) = std::stod(item, &used);
+      if (used != item.size())
+        throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--init: '" + item + "' is not a number");
+    }
+    ++n;
+  }
+  if (n != 5 || in.rdbuf()->in_avail() > 0) {
+    throw UsageError(
+        "--init: expected square, sine, triangle or five numbers W1,W2,W3,W4,W5 (got '" + init +
+        "')");
+  }
+  if (!w.allFinite() || w.norm() == 0.0) {
+    throw UsageError("--init: the five numbers must be finite and not all zero");
+  }
+  return w;
+}
+
+/// Parses `moving-average[:GAMMA]`; returns gamma.
+double parse_moving_average(const std::string& baseline) {
+  const std::string prefix = "moving-average";
+  if (baseline == prefix)
+    return 0.2;
+  try {
+    std::size_t used = 0;
+    const std::string value = baseline.substr(prefix.size() + 1);
+    const double gamma = std::stod(value, &used);
+    if (used != value.size() || !(gamma > 0.0 && gamma <= 1.0))
+      throw std::invalid_argument(value);
+    return gamma;
+  } catch (const std::exception&) {
+    throw UsageError("--baseline: GAMMA in moving-average:GAMMA must be in (0, 1] (got '" +
+                     baseline + "')");
+  }
+}
+
+/// The progress display: a bar with the reward and an ETA on a terminal, plain lines otherwise.
+class Progress {
+ public:
+  Progress(std::uint64_t total, bool quiet)
+      : m_total(total),
+        m_quiet(quiet),
+        m_tty(::isatty(STDERR_FILENO) == 1),
+        m_start(std::chrono::steady_clock::now()) {}
+
+  void update(const wpg::TrialResult& r, double smoothed_reward) {
+    if (m_quiet)
+      return;
+    const double elapsed = seconds_since_start();
+    const double eta =
+        r.trial > m_first ? elapsed / double(r.trial - m_first) * double(m_total - r.trial) : 0.0;
+    if (m_tty) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * double(r.trial) / double(m_total));
+      std::fprintf(stderr, "\r[%s%s] %llu/%llu  reward %.4g  ETA %.0f s ",
+                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(),
+                   static_cast<unsigned long long>(r.trial),
+                   static_cast<unsigned long long>(m_total), smoothed_reward, eta);
+      if (r.trial == m_total)
+        std::fputc('\n', stderr);
+    } else if (r.trial % std::max<std::uint64_t>(1, m_total / 10) == 0 || r.trial == m_total) {
+      std::fprintf(
+          stderr, "trial %llu/%llu reward %.4g (%s)\n", static_cast<unsigned long long>(r.trial),
+          static_cast<unsigned long long>(m_total), smoothed_reward, wpg::to_string(r.status));
+    }
+  }
+  void set_first(std::uint64_t first) { m_first = first; }
+  double seconds_since_start() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
+  }
+
+ private:
+  std::uint64_t m_total;
+  std::uint64_t m_first = 0;
+  bool m_quiet;
+  bool m_tty;
+  std::chrono::steady_clock::time_point m_start;
+};
+
+/// Reads the w columns of the log rows `rows` (1-based trial numbers).
+std::vector<Parameters> read_policies(const fs::path& log, const std::vector<std::uint64_t>& rows) {
+  std::vector<Parameters> out;
+  std::ifstream in(log);
+  std::string line;
+  std::getline(in, line);  // header
+  for (std::uint64_t trial = 1; std::getline(in, line); ++trial) {
+    if (std::find(rows.begin(), rows.end(), trial) == rows.end())
+      continue;
+    std::istringstream fields(line);
+    std::string cell;
+    std::getline(fields, cell, ',');  // trial
+    std::getline(fields, cell, ',');  // reward
+    std::getline(fields, cell, ',');  // baseline
+    Parameters w;
+    for (int i = 0; i < 5; ++i) {
+      std::getline(fields, cell, ',');
+      w(i) = std::stod(cell);
+    }
+    out.push_back(w);
+  }
+  return out;
+}
+
+constexpr const char* kPlotScript = R"(
+set datafile separator ','
+set terminal pngcairo size 900,500 noenhanced
+set grid
+set output dir.'/learning_curve.png'
+set title 'wpg-learn: reward (inverse cost of transport) per trial'
+set xlabel 'trial'
+set ylabel 'reward 1/c_mt'
+set key bottom right
+plot log using 1:(strcol(14) eq 'ok' ? $2 : NaN) every ::1 with points pt 7 ps 0.4 lc rgb '#8888cc' title 'measured', \
+     '' using 1:(strcol(14) eq 'ok' ? $3 : NaN) every ::1 with lines lw 2 lc rgb '#cc3333' title 'baseline (moving average)'
+set output dir.'/waveforms.png'
+set title 'Stroke z(t): initial, middle and final'
+set xlabel 't [s]'
+set ylabel 'z [m]'
+set key top right
+plot dir.'/waveforms.csv' using (strcol(1) eq 'initial' ? $2 : NaN):3 every ::1 with lines lw 2 title 'initial', \
+     '' using (strcol(1) eq 'middle' ? $2 : NaN):3 every ::1 with lines lw 2 title 'middle', \
+     '' using (strcol(1) eq 'final' ? $2 : NaN):3 every ::1 with lines lw 2 title 'final'
+)";
+
+/// Writes DIR/waveforms.csv and renders DIR/learning_curve.png and DIR/waveforms.png with gnuplot.
+void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
+          std::uint64_t trials_done) {
+  fs::create_directories(o.plot_dir);
+  const auto policies =
+      read_policies(o.log, {std::max<std::uint64_t>(1, trials_done / 2), trials_done});
+  std::ofstream csv(fs::path(o.plot_dir) / "waveforms.csv");
+  csv << "label,t,z\n";
+  const std::pair<const char*, Parameters> curves[] = {
+      {"initial", w0},
+      {"middle", policies.size() == 2 ? policies[0] : w0},
+      {"final", policies.empty() ? w0 : policies.back()}};
+  for (const auto& [label, w] : curves) {
+    const auto z = stroke.waveform(w);
+    for (int i = 0; i <= 200; ++i) {
+      const double t = z.period() * i / 200.0;
+      csv << label << ',' << t << ',' << z(t) << '\n';
+    }
+  }
+  csv.close();
+  const std::string command = "gnuplot -e \"dir='" + o.plot_dir + "'; log='" + o.log + "'\" -";
+  FILE* gnuplot = ::popen(command.c_str(), "w");
+  if (gnuplot == nullptr || std::fputs(kPlotScript, gnuplot) < 0 || ::pclose(gnuplot) != 0) {
+    throw std::runtime_error("gnuplot failed to draw the plots into '" + o.plot_dir +
+                             "'; install Debian's gnuplot-nox, or drop --plot");
+  }
+}
+
+template <class Rig, class Sampler, class Baseline>
+int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
+  const wpg::SymmetricStroke stroke({.amplitude_m = o.amplitude, .period_s = o.period});
+  const Parameters w0 = parse_init(o.init);
+  using Optimizer = wpg::WeightPerturbation<Sampler, Baseline>;
+  const wpg::StrokeLearningParams settings{.radius_fraction = o.radius,
+                                           .learning_rate = o.learning_rate};
+  Optimizer optimizer(w0, std::move(sampler), settings.update(w0), baseline);
+  const wpg::RigInfo& info = rig.info();
+  wpg::Learner<Rig, Optimizer> learner(
+      rig, stroke, std::move(optimizer),
+      {.trials = o.trials,
+       .periods_per_trial = o.periods_per_trial,
+       .settle_periods = o.settle_periods,
+       .config = o.fingerprint()},
+      {.mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m},
+      {.max_abs_z_m = info.limits.max_abs_z_m,
+       .max_velocity_m_s = 0.8 * info.limits.max_abs_velocity_m_s,
+       .max_acceleration_m_s2 = 0.8 * info.limits.max_abs_acceleration_m_s2},
+      o.seed);
+  learner.set_log(o.log, o.overwrite);
+  learner.set_checkpoint(o.checkpoint);
+  if (o.resume)
+    learner.resume();
+
+  Progress progress(o.trials, o.quiet);
+  progress.set_first(learner.trials_done());
+  double smoothed = std::nan("");
+  std::vector<double> rewards;
+  rewards.reserve(o.trials);
+  const auto summary = learner.run([&](const wpg::TrialResult& r) {
+    if (r.status == wpg::TrialStatus::ok) {
+      smoothed = std::isnan(smoothed) ? r.reward : 0.9 * smoothed + 0.1 * r.reward;
+      rewards.push_back(r.reward);
+    }
+    progress.update(r, smoothed);
+    return true;
+  });
+
+  const auto mean_of = [&](std::size_t from, std::size_t to) {
+    double sum = 0.0;
+    for (std::size_t i = from; i < to; ++i)
+      sum += rewards[i];
+    return to > from ? sum / double(to - from) : std::nan("");
+  };
+  const std::size_t window = std::min<std::size_t>(20, rewards.size());
+  const Parameters& w = learner.optimizer().parameters();
+  std::fprintf(stderr,
+               "wpg-learn: %llu trials done (%llu ok, %llu rejected, %llu invalid, %llu rig "
+               "faults this run) in %.1f s\n"
+               "  reward %.4g -> %.4g (mean of the first and last %zu ok trials of this run)\n"
+               "  w = [%.4f, %.4f, %.4f, %.4f, %.4f]\n  log: %s  checkpoint: %s\n",
+               static_cast<unsigned long long>(summary.trials),
+               static_cast<unsigned long long>(summary.ok),
+               static_cast<unsigned long long>(summary.rejected),
+               static_cast<unsigned long long>(summary.invalid),
+               static_cast<unsigned long long>(summary.faults), progress.seconds_since_start(),
+               mean_of(0, window), mean_of(rewards.size() - window, rewards.size()), window, w(0),
+               w(1), w(2), w(3), w(4), o.log.c_str(), o.checkpoint.c_str());
+  if (!o.plot_dir.empty()) {
+    plot(o, stroke, w0 / w0.norm() * w.norm(), summary.trials);
+    std::fprintf(stderr, "  plots: %s/learning_curve.png %s/waveforms.png\n", o.plot_dir.c_str(),
+                 o.plot_dir.c_str());
+  }
+  if (summary.reason == wpg::StopReason::rig_fault) {
+    std::fprintf(stderr,
+                 "wpg-learn: stopped by a rig fault (%s%s): %s\n  the log and checkpoint are "
+                 "consistent; fix the rig and run again with --resume\n",
+                 wpg::to_string(summary.fault->code),
+                 summary.fault->recoverable ? ", recoverable, repeated" : ", not recoverable",
+                 summary.fault->detail.c_str());
+    return 3;
+  }
+  return 0;
+}
+
+template <class Rig>
+int learn_on(Rig& rig, const Options& o) {
+  const double norm = parse_init(o.init).norm();
+  const double sigma = o.sigma > 0.0 ? o.sigma : o.radius / std::sqrt(5.0);
+  const auto with_baseline = [&](auto sampler) {
+    if (o.baseline == "none")
+      return learn(rig, o, sampler, wpg::NoBaseline{});
+    return learn(rig, o, sampler, wpg::MovingAverageBaseline(parse_moving_average(o.baseline)));
+  };
+  if (o.sampler == "shell")
+    return with_baseline(wpg::ShellSampler<5>(o.radius * norm));
+  return with_baseline(wpg::GaussianSampler<5>(sigma * norm));
+}
+
+/// Checks the flags that CLI11 cannot, before any file is touched.
+void check(Options& o) {
+  if (o.baseline != "none" && o.baseline.rfind("moving-average", 0) != 0) {
+    throw UsageError("--baseline: expected none or moving-average[:GAMMA] (got '" + o.baseline +
+                     "')");
+  }
+  if (o.baseline != "none")
+    parse_moving_average(o.baseline);
+  parse_init(o.init);
+  if (o.checkpoint.empty())
+    o.checkpoint = o.log + ".ckpt";
+  if (o.resume) {
+    if (!fs::exists(o.checkpoint)) {
+      throw UsageError("--resume: no checkpoint '" + o.checkpoint +
+                       "'; run without --resume first");
+    }
+  } else if (!o.overwrite) {
+    for (const auto& file : {o.log, o.checkpoint}) {
+      if (fs::exists(file)) {
+        throw UsageError("'" + file +
+                         "' exists; pass --resume to continue that run, --overwrite to replace it, "
+                         "or choose another --log/--checkpoint");
+      }
+    }
+  }
+  if (o.rig != "mock") {  // --rig tcp://HOST:PORT or serial:PATH[@BAUD]: a PlateDriver
+    try {
+      (void)wpg::parse_rig_address(o.rig);
+    } catch (const wpg::InvalidArgument& e) {
+      throw UsageError(
+          std::string("--rig: expected mock, tcp://HOST:PORT or serial:PATH[@BAUD]; ") + e.what());
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "wpg-learn: learn the heaving plate's stroke by weight perturbation (shell "
+      "sampling, one-flap online trials by default)."};
+  Options o;
+  app.add_option("--rig", o.rig,
+                 "mock (the simulated plate), tcp://HOST:PORT or serial:PATH[@BAUD]")
+      ->capture_default_str();
+  app.add_option("--sampler", o.sampler, "perturbation distribution")
+      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->capture_default_str();
+  app.add_option("--radius", o.radius, "shell radius, as a fraction of |w|")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--sigma", o.sigma,
+                 "Gaussian sigma per component, as a fraction of |w| (default: radius/sqrt(5), "
+                 "the same RMS magnitude as the shell)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--baseline", o.baseline,
+                 "none or moving-average[:GAMMA] (GAMMA default " +
+                     wpg::detail::to_text(wpg::StrokeLearningParams{}.baseline_gamma) + ")")
+      ->capture_default_str();
+  app.add_option("--trials", o.trials, "total number of trials, including those before a resume")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--periods-per-trial", o.periods_per_trial, "periods recorded per trial, K")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--settle-periods", o.settle_periods, "periods played before each trial, S")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--amplitude", o.amplitude, "peak heave A [m]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--period", o.period, "flap period T [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--init", o.init, "initial stroke: square, sine, triangle or W1,W2,W3,W4,W5")
+      ->capture_default_str();
+  app.add_option("--seed", o.seed, "seeds both the learner and the simulated plate")
+      ->capture_default_str();
+  app.add_option("--log", o.log, "trial log (CSV)")->capture_default_str();
+  app.add_option("--checkpoint", o.checkpoint, "checkpoint file (default: <log>.ckpt)");
+  app.add_flag("--resume", o.resume, "continue the run saved in --checkpoint");
+  app.add_flag("--overwrite", o.overwrite, "replace an existing log and checkpoint");
+  app.add_option("--plot", o.plot_dir, "write learning_curve.png and waveforms.png into DIR");
+  app.add_flag("--quiet", o.quiet, "no progress display");
+  try {
+    app.parse(argc, argv);
+    check(o);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "wpg-learn: %s\n", e.what());
+    return 2;
+  }
+  try {
+    fs::create_directories(fs::absolute(o.log).parent_path());
+    if (o.rig == "mock") {
+      wpg::MockPlate plate({.seed = o.seed});
+      return learn_on(plate, o);
+    }
+    // A rig controller (or wpg-rig-sim) behind the rig protocol, docs/protocol.md.
+    wpg::PlateDriver driver = wpg::PlateDriver::open(o.rig);
+    return learn_on(driver, o);
+  } catch (const wpg::InvalidArgument& e) {
+    std::fprintf(stderr, "wpg-learn: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wpg-learn: %s\n", e.what());
+    return 1;
+  }
+}
