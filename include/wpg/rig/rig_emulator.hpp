@@ -40,7 +40,7 @@ struct RigEmulatorParams {
   /// Delay before every sent frame [ms].
   int delay_ms = 0;
   /// Close the connection once, after sending this many frames in total (0: never); on a serial
-  /// line, drop the session instead (the host then times out).
+  /// line, reset instead: ignore everything until a new Hello (the host then times out).
   std::uint64_t disconnect_after = 0;
   /// Stop answering once, after sending this many frames in total, until the host disconnects
   /// (0: never).
@@ -143,7 +143,7 @@ class RigEmulator {
 
   /// Sends one frame through the fault injector; counts it for the one-shot injections.
   void send(const protocol::Message& message) {
-    if (!m_open)
+    if (!m_open || m_await_hello)
       return;
     ++m_frames_sent;
     if (m_params.delay_ms > 0)
@@ -163,9 +163,11 @@ class RigEmulator {
       }
     }
     if (m_frames_sent == m_params.disconnect_after) {
-      // A socket is closed; a serial line cannot be, so the controller resets its session
-      // instead and the host hears nothing more on it.
-      if (!::isatty(m_link->transport().fd()))
+      // A socket is closed; a serial line cannot be, so the controller resets instead: it
+      // ignores everything but a new Hello, and the host times out.
+      if (::isatty(m_link->transport().fd()))
+        m_await_hello = true;
+      else
         m_link->transport().close();
       m_open = false;
     }
@@ -212,7 +214,10 @@ class RigEmulator {
   void handle(const protocol::Frame& frame) {
     using namespace protocol;
     m_last_host = Clock::now();
+    if (m_await_hello && !std::holds_alternative<Hello>(frame.message))
+      return;
     if (const auto* hello = std::get_if<Hello>(&frame.message)) {
+      m_await_hello = false;
       m_watchdog_ms = std::max<int>(hello->watchdog_ms, 1);
       m_last_command = frame.seq;
       m_have_reply = false;
@@ -407,6 +412,7 @@ class RigEmulator {
   detail::RigLink* m_link = nullptr;
   bool m_open = false;
   bool m_stalled = false;
+  bool m_await_hello = false;
   std::uint64_t m_frames_sent = 0;
   std::uint32_t m_seq = 0;
   int m_watchdog_ms = 200;
