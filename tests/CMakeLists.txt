@@ -22,3 +22,10 @@ foreach(mode IN ITEMS find_package add_subdirectory fetch_content)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
   set_tests_properties(package.${mode} PROPERTIES LABELS package TIMEOUT 600)
 endforeach()
+
+# wpg-learn end to end: bad flags, no clobbering, and resume after SIGKILL.
+if(WPG_BUILD_EXAMPLES)
+  add_test(NAME cli.wpg_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wpg_learn.sh
+                                      $<TARGET_FILE:wpg-learn>)
+  set_tests_properties(cli.wpg_learn PROPERTIES TIMEOUT 300)
+endif()
