@@ -180,6 +180,9 @@ struct Options {
   int periods_per_trial = 3;
   int settle_periods = 12;
   std::string out = "docs/figures";
+  /// The preset, whose radius and learning rate can be varied (the radius study of
+  /// docs/learning.md).
+  wpg::StrokeLearningParams preset{};
 };
 
 // The recorded optimum of docs/mock-plate.md (docs/figures/mock_plate_optimum.csv).
@@ -188,7 +191,7 @@ constexpr double kOptimumReward = 5.5843;
 
 void fig5(const Options& o) {
   const auto w0 = wpg::SymmetricStroke::square();
-  const wpg::StrokeLearningParams preset;
+  const wpg::StrokeLearningParams& preset = o.preset;
   const wpg::LearnerParams params{.trials = o.trials_fig5,
                                   .periods_per_trial = o.periods_per_trial,
                                   .settle_periods = o.settle_periods};
@@ -217,8 +220,7 @@ void fig6_fig7(const Options& o, bool want6, bool want7) {
   std::vector<Run> runs;
   const std::uint64_t n = want6 ? o.seeds : 1;
   for (std::uint64_t s = 1; s <= n; ++s)
-    runs.push_back(
-        learn(wpg::StrokeLearningParams{}.shell_optimizer(w0), s, params, o.truth_every));
+    runs.push_back(learn(o.preset.shell_optimizer(w0), s, params, o.truth_every));
   if (want6) {
     auto curves = open_csv(fs::path(o.out) / "learning_fig6.csv",
                            "mode,trial,measured_mean,measured_sd,true_mean,true_sd,runs");
@@ -283,6 +285,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--settle-periods", o.settle_periods, "Fig. 5: settling periods per trial")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--radius", o.preset.radius_fraction, "shell radius as a fraction of |w|")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--learning-rate", o.preset.learning_rate, "eta")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--out", o.out, "directory for the CSV files")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
