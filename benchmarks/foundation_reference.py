@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """numpy/scipy reference for benchmarks/bench_foundation.cpp: what a user would otherwise write.
 
-Prints JSON with per-item times in nanoseconds. Run with Debian's interpreter:
+Prints JSON with per-item CPU times in nanoseconds (process time, robust to other load). Run with Debian's interpreter:
     /usr/bin/python3 benchmarks/foundation_reference.py
 """
 import json
@@ -14,9 +14,9 @@ from scipy.interpolate import CubicSpline
 def per_item_ns(fn, items, repeats=5):
     best = float("inf")
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()
         fn()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best / items * 1e9
 
 

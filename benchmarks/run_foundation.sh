@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs the foundation microbenchmarks and the numpy reference in the same run, then prints the
-# per-item times and the ratios that docs/performance.md reports.
+# per-item CPU times (robust to other load on the machine) and the ratios that
+# docs/performance.md reports.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cmake --preset release >/dev/null
@@ -11,7 +12,7 @@ out=$(mktemp -d)
 /usr/bin/python3 benchmarks/foundation_reference.py >"$out/numpy.json"
 /usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" <<'PY'
 import json, sys
-cpp = {b["run_name"]: b["real_time"] for b in json.load(open(sys.argv[1]))["benchmarks"]
+cpp = {b["run_name"]: b["cpu_time"] for b in json.load(open(sys.argv[1]))["benchmarks"]
        if b.get("aggregate_name") == "median"}
 ref = json.load(open(sys.argv[2]))
 rows = [
