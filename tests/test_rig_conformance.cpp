@@ -5,8 +5,10 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <new>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -19,6 +21,60 @@
 #include <wpg/rig/plate_driver.hpp>
 #include <wpg/rig/rig_emulator.hpp>
 #include <wpg/wpg.hpp>
+
+// Counts the allocations of the calling thread while `t_counting` is set (the emulator's thread
+// is not counted): the same replacement as benchmarks/bench_mock_plate.cpp.
+thread_local bool t_counting = false;
+thread_local std::size_t t_allocations = 0;
+void* operator new(std::size_t size) {
+  if (t_counting)
+    ++t_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size))
+    return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  return ::operator new(size);
+}
+void* operator new(std::size_t size, std::align_val_t align) {
+  if (t_counting)
+    ++t_allocations;
+  const auto a = static_cast<std::size_t>(align);
+  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
+    return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size, std::align_val_t align) {
+  return ::operator new(size, align);
+}
+// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
 
 namespace {
 
@@ -392,6 +448,34 @@ TEST(PlateDriverFaults, EmergencyStopLatchesUntilCleared) {
   EXPECT_FALSE(o.status.fault().recoverable);
   ASSERT_TRUE(driver.clear_fault().ok());
   EXPECT_TRUE(run_trials(driver, 1, record)[0].status.ok());
+}
+
+TEST(PlateDriverFaults, ADisconnectOnAPtyIsARecoverableTimeoutAndANewSessionWorks) {
+  PtyEmulator emu(faulty({.disconnect_after = 12}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  ASSERT_FALSE(o.status.ok());
+  EXPECT_EQ(o.status.fault().code, RigFaultCode::timeout);
+  EXPECT_TRUE(o.status.fault().recoverable);
+  EXPECT_LT(o.seconds, kBound_s);
+  PlateDriver again = PlateDriver::open(emu.address(), kFast);  // a new Hello
+  const auto next = run_trials(again, 1, record)[0];
+  EXPECT_TRUE(next.status.ok()) << next.status.fault().detail;
+}
+
+TEST(PlateDriver, ARunAllocatesNothingOnTheHostOnceTheRecordHasItsSize) {
+  TcpEmulator emu;
+  PlateDriver driver = PlateDriver::open(emu.address());
+  const auto z = sine(driver.info(), 0.02, 1.0);
+  wpg::StrokeRecord record;
+  ASSERT_TRUE(driver.run(z, {.period_s = 1.0}, record).ok());
+  t_allocations = 0;
+  t_counting = true;
+  const bool ok = driver.run(z, {.period_s = 1.0}, record).ok() && driver.stop().ok();
+  t_counting = false;
+  EXPECT_TRUE(ok);
+  EXPECT_EQ(t_allocations, 0u);
 }
 
 // ----- the rig side, seen through a bare protocol client -----
