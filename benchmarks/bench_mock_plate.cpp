@@ -4,69 +4,15 @@
 // with numpy and times against, as a ratio:
 //
 //   /usr/bin/python3 benchmarks/mock_plate_reference.py build/release/benchmarks/bench_mock_plate
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
-#include <new>
 #include <numbers>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "../tests/support/allocation_counter.hpp"
 #include <wpg/wpg.hpp>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Every global allocation is counted (the same replacement as tests/test_allocation.cpp).
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return ::operator new(size);
-}
-void* operator new(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return ::operator new(size, align);
-}
-// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -80,14 +26,14 @@ void run_flaps(benchmark::State& state, const wpg::MockPlateParams& params,
     state.SkipWithError("settling run faulted");
   const wpg::MockPlateTruth settled = plate.truth();
   const wpg::RunRequest flap{.period_s = 1.0, .periods = 1, .settling_periods = 0};
-  const long allocations_before = g_allocations.load();
+  const long allocations_before = wpg::testing::allocation_count();
   for (auto _ : state) {
     const wpg::RigStatus status = plate.run(setpoints, flap, record);
     benchmark::DoNotOptimize(record.force_n.data());
     if (!status)
       state.SkipWithError("run faulted");
   }
-  const long allocations = g_allocations.load() - allocations_before;
+  const long allocations = wpg::testing::allocation_count() - allocations_before;
   state.counters["real_time_factor"] = benchmark::Counter(
       1.0 /* simulated s per flap */, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["allocations_per_flap"] =

@@ -3,66 +3,13 @@
 // Eigen's own runtime check (EIGEN_RUNTIME_NO_MALLOC) aborts on any Eigen heap allocation, which
 // goes through malloc rather than operator new.
 #define EIGEN_RUNTIME_NO_MALLOC
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.hpp"
 #include <wpg/wpg.hpp>
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return ::operator new(size);
-}
-void* operator new(std::size_t size, std::align_val_t align) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return ::operator new(size, align);
-}
-// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -70,11 +17,11 @@ namespace {
 // made.
 template <class F>
 long allocations_in(F&& body) {
-  const long before = g_allocations.load();
+  const long before = wpg::testing::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);
   body();
   Eigen::internal::set_is_malloc_allowed(true);
-  return g_allocations.load() - before;
+  return wpg::testing::allocation_count() - before;
 }
 
 void keep(const void* p) {

@@ -1,51 +1,20 @@
 // CostOfTransport against closed forms on known signals, with and without encoder quantisation
 // and load-cell noise; zero and backward travel; no energy; bad input; no allocation once warm.
 #define EIGEN_RUNTIME_NO_MALLOC
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <limits>
-#include <new>
 #include <numbers>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/rig/mock_plate.hpp>
-
-// Counts operator-new allocations; Eigen's own (malloc) are caught by EIGEN_RUNTIME_NO_MALLOC.
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return ::operator new(size);
-}
-// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -402,11 +371,11 @@ TEST(CostOfTransport, DoesNotAllocateOnceWarmedUp) {
   CostOfTransport cot({.settling_periods = 1});
   const double first = cot.reward(r);
   r.force_n *= 1.01;
-  const long before = g_allocations.load();
+  const long before = wpg::testing::allocation_count();
   Eigen::internal::set_is_malloc_allowed(false);  // an Eigen allocation would assert
   const double second = cot.reward(r);
   Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(wpg::testing::allocation_count() - before, 0);
   EXPECT_NE(first, second);
 }
 
