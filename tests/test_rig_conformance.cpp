@@ -742,3 +742,54 @@ TEST(PlateDriverLearning, ADisconnectLeavesLogAndCheckpointConsistentAndResumeCo
 }
 
 }  // namespace
+
+namespace {
+
+std::size_t log_rows(const fs::path& log) {
+  std::istringstream text(read(log));
+  std::size_t rows = 0;
+  for (std::string line; std::getline(text, line);)
+    ++rows;
+  return rows - 1;  // the header
+}
+
+/// Every fault scenario under the learner: the run ends (or completes) with a log row per
+/// checkpointed trial, and the run resumes to completion on a healthy rig.
+class LearnerUnderFaults : public ::testing::TestWithParam<RigEmulatorParams> {};
+
+TEST_P(LearnerUnderFaults, LogAndCheckpointStayConsistentAndResumeCompletes) {
+  TempDir dir;
+  const auto log = dir.path / "log.csv";
+  {
+    TcpEmulator emu(faulty(GetParam()));
+    PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+    const auto summary = learn(driver, log, 6);
+    EXPECT_EQ(log_rows(log), summary.trials);
+    if (summary.reason == wpg::StopReason::rig_fault) {
+      ASSERT_TRUE(summary.fault.has_value());
+    }
+  }
+  TcpEmulator healthy;
+  PlateDriver driver = PlateDriver::open(healthy.address(), kFast);
+  const auto summary = learn(driver, log, 6, true);
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.trials, 6u);
+  EXPECT_EQ(log_rows(log), 6u);
+}
+
+std::string fault_name(const ::testing::TestParamInfo<RigEmulatorParams>& param) {
+  static const char* const kNames[] = {"corrupt",    "drop",  "duplicate", "delay",
+                                       "disconnect", "stall", "fault",     "nan_samples"};
+  return kNames[param.index];
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, LearnerUnderFaults,
+    ::testing::Values(RigEmulatorParams{.corrupt_rate = 0.02}, RigEmulatorParams{.drop_rate = 0.02},
+                      RigEmulatorParams{.duplicate_rate = 0.5}, RigEmulatorParams{.delay_ms = 25},
+                      RigEmulatorParams{.disconnect_after = 150},
+                      RigEmulatorParams{.stall_after = 100}, RigEmulatorParams{.fault_after = 100},
+                      RigEmulatorParams{.nan_samples = 0.3}),
+    fault_name);
+
+}  // namespace
