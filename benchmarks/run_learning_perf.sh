@@ -2,7 +2,8 @@
 # The learner's performance figures of docs/performance.md, "Learning":
 #   1. bench_learner: the learner's overhead per trial without the rig (a replayed MockPlate
 #      record), with the CSV log and the checkpoint off/on, in $TMPDIR (default /tmp);
-#   2. the wall time of one default 400-trial `wpg-learn` run on the mock (log and checkpoint in a
+#   2. benchmarks/learner_reference.py: the same trial math in numpy/scipy, and the ratio to C++;
+#   3. the wall time of one default 400-trial `wpg-learn` run on the mock (log and checkpoint in a
 #      temporary directory on the same file system), by hyperfine if installed, else a bash loop.
 # Usage: benchmarks/run_learning_perf.sh build/<release-dir> [runs]
 set -euo pipefail
@@ -19,6 +20,9 @@ trap 'rm -rf "$work"' EXIT
 echo "== load: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores; TMPDIR=${TMPDIR:-/tmp}"
 echo "== bench_learner"
 "$bench" --benchmark_min_time=0.5 --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+
+echo "== numpy/scipy reference"
+/usr/bin/python3 "$(dirname "$0")/learner_reference.py" --bench "$bench"
 
 echo "== wpg-learn, default 400-trial run on the mock, $runs runs"
 cmd="$learn --log $work/log.csv --overwrite --quiet"
