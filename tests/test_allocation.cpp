@@ -4,10 +4,13 @@
 // goes through malloc rather than operator new.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <cstdlib>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "analytic_rig.hpp"
 #include "support/allocation_counter.hpp"
 #include <wpg/wpg.hpp>
 
@@ -82,6 +85,37 @@ TEST(Allocation, DynamicDimensionAllocatesOnlyAtConstruction) {
       wp.tell(wp.ask(rng).sum());
   });
   EXPECT_EQ(count, 0);
+}
+
+// The whole trial loop, with the CSV log and the checkpoint written after every trial: once the
+// first trials have sized its buffers, a trial allocates nothing.
+TEST(Allocation, LearnerTrialLoopAllocatesNothingOnceWarm) {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("wpg_allocation_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  wpg::testing::AnalyticRig rig;
+  const auto w0 = wpg::SymmetricStroke::square();
+  wpg::Learner learner(rig, wpg::SymmetricStroke(),
+                       wpg::StrokeLearningParams{.learning_rate = 0.05}.shell_optimizer(w0),
+                       {.trials = 60});
+  learner.set_log(dir / "log.csv", true);
+  learner.set_checkpoint(dir / "run.ckpt");
+  long at_trial_10 = 0;
+  long at_trial_60 = 0;
+  const auto summary = learner.run([&](const wpg::TrialResult& r) {
+    if (r.trial == 10) {
+      at_trial_10 = wpg::testing::allocation_count();
+      Eigen::internal::set_is_malloc_allowed(false);
+    }
+    if (r.trial == 60) {
+      Eigen::internal::set_is_malloc_allowed(true);
+      at_trial_60 = wpg::testing::allocation_count();
+    }
+    return true;
+  });
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(summary.ok, 60u);
+  EXPECT_EQ(at_trial_60 - at_trial_10, 0);
 }
 
 }  // namespace
