@@ -102,6 +102,8 @@ class Transport {
         continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK)
         return IoStatus::closed;
+      if (SteadyClock::now() >= deadline)
+        return IoStatus::timeout;
       const IoStatus s = wait(POLLIN, deadline);
       if (s != IoStatus::ok)
         return s;
@@ -123,6 +125,8 @@ class Transport {
         continue;
       if (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)
         return IoStatus::closed;
+      if (SteadyClock::now() >= deadline)
+        return IoStatus::timeout;
       const IoStatus s = wait(POLLOUT, deadline);
       if (s != IoStatus::ok)
         return s;
@@ -143,8 +147,10 @@ class Transport {
     for (;;) {
       pollfd p{m_fd, events, 0};
       const int r = ::poll(&p, 1, detail::ms_until(deadline));
-      if (r > 0)
-        return (p.revents & (POLLERR | POLLNVAL)) != 0 ? IoStatus::closed : IoStatus::ok;
+      if (r > 0) {
+        const bool hung_up = (p.revents & POLLHUP) != 0 && (p.revents & events) == 0;
+        return hung_up || (p.revents & (POLLERR | POLLNVAL)) != 0 ? IoStatus::closed : IoStatus::ok;
+      }
       if (r == 0)
         return IoStatus::timeout;
       if (errno != EINTR)
