@@ -311,7 +311,8 @@ class RigEmulator {
       if (chunk->offset != m_received || chunk->count > m_upload_size - m_received)
         return nack(f, NackCode::out_of_order,
                     "rig: expected the chunk at offset " + std::to_string(m_received));
-      std::copy_n(chunk->setpoints_m.begin(), chunk->count, m_upload.begin() + m_received);
+      std::copy_n(chunk->setpoints_m.begin(), chunk->count,
+                  m_upload.begin() + static_cast<std::ptrdiff_t>(m_received));
       m_received += chunk->count;
       return ack(f);
     }
