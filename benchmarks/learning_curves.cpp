@@ -204,6 +204,9 @@ void fig5(const Options& o) {
   }
   auto curves = open_csv(fs::path(o.out) / "learning_fig5.csv",
                          "sampler,trial,measured_mean,measured_sd,true_mean,true_sd,runs");
+  curves << "# " << o.periods_per_trial << " recorded periods after " << o.settle_periods
+         << " settling periods per trial; radius " << preset.radius_fraction << " |w|, eta "
+         << preset.learning_rate << "\n";
   write_curves(curves, "shell", shell, o.truth_every);
   write_curves(curves, "gaussian", gaussian, o.truth_every);
   auto seeds = open_csv(
@@ -224,6 +227,8 @@ void fig6_fig7(const Options& o, bool want6, bool want7) {
   if (want6) {
     auto curves = open_csv(fs::path(o.out) / "learning_fig6.csv",
                            "mode,trial,measured_mean,measured_sd,true_mean,true_sd,runs");
+    curves << "# one flap per trial, no settling; radius " << o.preset.radius_fraction
+           << " |w|, eta " << o.preset.learning_rate << "\n";
     write_curves(curves, "online", runs, o.truth_every);
     auto seeds = open_csv(
         fs::path(o.out) / "learning_fig6_seeds.csv",

@@ -24,6 +24,12 @@ from scipy import stats  # noqa: E402
 OPTIMUM = 5.5843  # docs/figures/mock_plate_optimum.csv
 
 
+def note(path):
+    """The '#' line of a CSV written by learning_curves: the run's settings."""
+    with open(path) as f:
+        return next(line for line in f if line.startswith("#"))[1:].strip()
+
+
 def read_rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(line for line in f if not line.startswith("#")))
@@ -97,7 +103,7 @@ def fig5(out):
     ax.axhline(OPTIMUM, color="k", ls="--", lw=0.8, label=f"optimum {OPTIMUM}")
     ax.axhline(0.95 * OPTIMUM, color="k", ls=":", lw=0.8, label="95 % of the optimum")
     n = rows[0]["runs"]
-    ax.set(xlabel="trial (3 recorded periods after 12 settling periods)",
+    ax.set(xlabel=f"trial ({note(out / 'learning_fig5.csv')})",
            ylabel="reward 1/c_mt",
            title=f"Fig. 5 analogue: shell vs Gaussian at matched RMS magnitude, {n} runs each")
     ax.legend(fontsize=7, loc="lower right")
@@ -113,7 +119,7 @@ def fig6(out):
     ax.axhline(OPTIMUM, color="k", ls="--", lw=0.8, label=f"optimum {OPTIMUM}")
     ax.axhline(0.95 * OPTIMUM, color="k", ls=":", lw=0.8, label="95 % of the optimum")
     n = rows[0]["runs"]
-    ax.set(xlabel="trial (one 1-s flap, no settling)", ylabel="reward 1/c_mt",
+    ax.set(xlabel=f"trial ({note(out / 'learning_fig6.csv')})", ylabel="reward 1/c_mt",
            title=f"Fig. 6 analogue: online one-flap learning from the square, {n} runs")
     ax.legend(fontsize=7, loc="lower right")
     ax.grid(alpha=0.3)
@@ -123,8 +129,6 @@ def fig6(out):
 
 def fig7(out):
     path = out / "learning_fig7.csv"
-    with open(path) as f:
-        note = next(line for line in f if line.startswith("#"))[1:].strip()
     rows = read_rows(path)
     col = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
     t = col("t_s")
@@ -136,7 +140,7 @@ def fig7(out):
                               ("optimum_m", "--", "recorded optimum")):
         ax.plot(t, 100 * col(key), style, lw=1.8 if style == "-" else 1.0, label=label)
     ax.set(xlabel="t [s]", ylabel="z [cm]", title="Fig. 7 analogue: waveforms during learning")
-    ax.text(0.01, 0.02, note, transform=ax.transAxes, fontsize=6.5)
+    ax.text(0.01, 0.02, note(path), transform=ax.transAxes, fontsize=6.5)
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(alpha=0.3)
     fig.tight_layout()
