@@ -743,6 +743,16 @@ TEST(PlateDriverLearning, ADisconnectLeavesLogAndCheckpointConsistentAndResumeCo
 
 }  // namespace
 
+namespace wpg {
+// Names the injection in test output instead of a byte dump.
+void PrintTo(const RigEmulatorParams& p, std::ostream* os) {
+  *os << "drop " << p.drop_rate << " corrupt " << p.corrupt_rate << " duplicate "
+      << p.duplicate_rate << " delay_ms " << p.delay_ms << " disconnect_after "
+      << p.disconnect_after << " stall_after " << p.stall_after << " fault_after " << p.fault_after
+      << " nan " << p.nan_samples;
+}
+}  // namespace wpg
+
 namespace {
 
 std::size_t log_rows(const fs::path& log) {
