@@ -1,6 +1,8 @@
 // wpg-learn: learns the heave stroke of the heaving plate (paper sec. 6) on a rig, by weight
-// perturbation on the inverse cost of transport. Defaults are the paper's final configuration:
-// shell sampling at 4 % of |w|, one-flap online trials, from a smoothed square wave.
+// perturbation on the inverse cost of transport. Defaults are the paper's final configuration
+// (wpg::StrokeLearningParams): shell sampling, one-flap online trials, from a smoothed square
+// wave, with the shell radius at 10 % of |w| rather than the rig's 4 % because MockPlate's
+// one-flap rewards are noisier (docs/learning.md).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
