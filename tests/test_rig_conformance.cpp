@@ -643,6 +643,30 @@ TEST(TcpListener, BindsLoopbackByDefault) {
   }
 }
 
+TEST(PlateDriver, RefusesARigOfAnotherProtocolVersion) {
+  wpg::TcpListener listener;
+  std::thread rig([&] {  // a rig that answers Hello with version 2
+    wpg::detail::RigLink link(listener.accept(Clock::now() + std::chrono::seconds(2)));
+    wpg::protocol::Frame f;
+    const auto deadline = Clock::now() + std::chrono::seconds(2);
+    while (link.receive(f, deadline) == wpg::IoStatus::ok) {
+      if (const auto* hello = std::get_if<wpg::protocol::Hello>(&f.message)) {
+        link.send(wpg::protocol::HelloReply{.version = 2, .nonce = hello->nonce}, 1, deadline);
+        break;
+      }
+    }
+  });
+  try {
+    (void)PlateDriver::open(listener.address());
+    ADD_FAILURE() << "accepted version 2";
+  } catch (const wpg::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("protocol version 2, this driver version 1"),
+              std::string::npos)
+        << e.what();
+  }
+  rig.join();
+}
+
 TEST(PlateDriver, ASilentPeerFailsTheHandshakeWithinItsTimeout) {
   wpg::TcpListener listener;  // accepts into its backlog but never answers
   const auto t0 = Clock::now();

@@ -764,11 +764,6 @@ class FrameDecoder {
 
   /// Blocks dropped as oversized or malformed COBS.
   std::uint64_t discarded() const noexcept { return m_discarded; }
-  /// Forgets a partial block.
-  void reset() noexcept {
-    m_size = 0;
-    m_overflow = false;
-  }
 
  private:
   std::array<std::uint8_t, kMaxEncoded> m_encoded{};
