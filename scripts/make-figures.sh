@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Regenerates every figure and figure CSV in docs/figures/ from the checked-in benchmarks and
+# plot scripts (Release build). Takes a few minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release --target wpg-snr-curves reward_signals mock_plate_figures \
+  mock_plate_optimum learning_curves
+bin=build/release/benchmarks
+out=docs/figures
+py=/usr/bin/python3
+
+# Paper Fig. 4: SNR against sampling magnitude (docs/snr.md).
+"$bin/wpg-snr-curves" --csv "$out/snr_vs_magnitude.csv"
+$py benchmarks/plot_snr.py "$out/snr_vs_magnitude.csv" "$out/snr_vs_magnitude.png"
+bash benchmarks/snr_compare.sh build/release >"$out/snr_shell_vs_gaussian.csv"
+
+# The reward's signals and filter response (docs/reward.md).
+"$bin/reward_signals" --out "$out"
+$py benchmarks/plot_reward.py "$out"
+
+# MockPlate: Figs. 2 and 8 analogues and the optimum stroke (docs/mock-plate.md).
+"$bin/mock_plate_figures" --out "$out"
+"$bin/mock_plate_optimum" --out "$out/mock_plate_optimum.csv"
+$py benchmarks/plot_mock_plate.py "$out"
+
+# Learning: Figs. 5, 6 and 7 analogues (docs/learning.md).
+"$bin/learning_curves" --figure all --seeds 10 --out "$out"
+$py benchmarks/plot_learning.py "$out"
+echo "figures regenerated in $out/"
