@@ -44,11 +44,12 @@ struct Options {
   std::string plot_dir;
   bool quiet = false;
 
-  /// The settings a checkpoint must agree with to be resumed (everything but the file names,
-  /// the output options and the trial budget).
+  /// The settings a checkpoint must agree with to be resumed: everything but the file names, the
+  /// output options, the trial budget and the rig's address (a rig may come back at another port
+  /// or pty; the checkpoint itself tells a simulated plate's state from a real rig's).
   std::string fingerprint() const {
     std::ostringstream os;
-    os << "rig=" << rig << " sampler=" << sampler << " radius=" << radius << " sigma=" << sigma
+    os << "sampler=" << sampler << " radius=" << radius << " sigma=" << sigma
        << " eta=" << learning_rate << " baseline=" << baseline << " k=" << periods_per_trial
        << " s=" << settle_periods << " A=" << amplitude << " T=" << period << " init=" << init
        << " seed=" << seed;
