@@ -7,12 +7,15 @@
 #include <gtest/gtest.h>
 
 #include "analytic_rig.hpp"
+#include "support/temp_dir.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
 
 namespace fs = std::filesystem;
 using wpg::testing::AnalyticRig;
+using wpg::testing::read;
+using wpg::testing::TempDir;
 using Optimizer = wpg::ShellWeightPerturbation<5>;
 using Learner = wpg::Learner<AnalyticRig, Optimizer>;
 
@@ -22,25 +25,6 @@ Optimizer make_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
                    {.learning_rate = 0.05, .goal = wpg::Goal::Maximize, .fixed_norm = w0.norm()});
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("wpg_learner_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::vector<std::string> lines(const fs::path& p) {

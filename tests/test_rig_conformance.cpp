@@ -2,13 +2,11 @@
 // talking to a RigEmulator (the engine of wpg-rig-sim) over TCP and over a pseudo-terminal; then
 // one test per fault scenario, and the equivalence of learning through the driver with learning
 // on the in-process MockPlate.
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <new>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -18,63 +16,11 @@
 
 #include <gtest/gtest.h>
 
+#include "support/allocation_counter.hpp"
+#include "support/temp_dir.hpp"
 #include <wpg/rig/plate_driver.hpp>
 #include <wpg/rig/rig_emulator.hpp>
 #include <wpg/wpg.hpp>
-
-// Counts the allocations of the calling thread while `t_counting` is set (the emulator's thread
-// is not counted): the same replacement as benchmarks/bench_mock_plate.cpp.
-thread_local bool t_counting = false;
-thread_local std::size_t t_allocations = 0;
-void* operator new(std::size_t size) {
-  if (t_counting)
-    ++t_allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) {
-  return ::operator new(size);
-}
-void* operator new(std::size_t size, std::align_val_t align) {
-  if (t_counting)
-    ++t_allocations;
-  const auto a = static_cast<std::size_t>(align);
-  if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
-    return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-  return ::operator new(size, align);
-}
-// The replacement pairs malloc with free on purpose; GCC cannot see that the operators match.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -83,6 +29,8 @@ using Clock = std::chrono::steady_clock;
 using wpg::PlateDriver;
 using wpg::RigEmulatorParams;
 using wpg::RigFaultCode;
+using wpg::testing::read;
+using wpg::testing::TempDir;
 
 constexpr std::uint64_t kSeed = 11;
 
@@ -470,12 +418,11 @@ TEST(PlateDriver, ARunAllocatesNothingOnTheHostOnceTheRecordHasItsSize) {
   const auto z = sine(driver.info(), 0.02, 1.0);
   wpg::StrokeRecord record;
   ASSERT_TRUE(driver.run(z, {.period_s = 1.0}, record).ok());
-  t_allocations = 0;
-  t_counting = true;
+  const long before = wpg::testing::allocation_count();
   const bool ok = driver.run(z, {.period_s = 1.0}, record).ok() && driver.stop().ok();
-  t_counting = false;
+  const long allocations = wpg::testing::allocation_count() - before;
   EXPECT_TRUE(ok);
-  EXPECT_EQ(t_allocations, 0u);
+  EXPECT_EQ(allocations, 0);
 }
 
 // ----- the rig side, seen through a bare protocol client -----
@@ -677,25 +624,6 @@ TEST(PlateDriver, ASilentPeerFailsTheHandshakeWithinItsTimeout) {
 }
 
 // ----- learning through the driver -----
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    path = fs::temp_directory_path() /
-           ("wpg_conformance_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 using Optimizer = wpg::ShellWeightPerturbation<5>;
 Optimizer make_optimizer() {

@@ -1,28 +1,28 @@
-// Replaces the global operator new and delete with versions that count every allocation, for the
-// tests and benchmarks that show a loop allocates nothing. Include it in exactly one source file
-// of a program (each test and benchmark is its own program). Eigen allocates through malloc, not
-// operator new: define EIGEN_RUNTIME_NO_MALLOC and use Eigen::internal::set_is_malloc_allowed to
-// guard those.
+// Replaces the global operator new and delete with versions that count the allocations of each
+// thread, for the tests and benchmarks that show a loop allocates nothing (a helper thread, such
+// as an in-process rig emulator, does not disturb the count of the thread under test). Include it
+// in exactly one source file of a program (each test and benchmark is its own program). Eigen
+// allocates through malloc, not operator new: define EIGEN_RUNTIME_NO_MALLOC and use
+// Eigen::internal::set_is_malloc_allowed to guard those.
 #pragma once
 
-#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <new>
 
 namespace wpg::testing {
 
-inline std::atomic<long> g_allocations{0};
+inline thread_local long t_allocations = 0;
 
-/// Number of operator-new allocations so far in this program.
+/// Number of operator-new allocations the calling thread has made so far.
 inline long allocation_count() noexcept {
-  return g_allocations.load(std::memory_order_relaxed);
+  return t_allocations;
 }
 
 }  // namespace wpg::testing
 
 void* operator new(std::size_t size) {
-  wpg::testing::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++wpg::testing::t_allocations;
   if (void* p = std::malloc(size == 0 ? 1 : size))
     return p;
   throw std::bad_alloc();
@@ -31,7 +31,7 @@ void* operator new[](std::size_t size) {
   return ::operator new(size);
 }
 void* operator new(std::size_t size, std::align_val_t align) {
-  wpg::testing::g_allocations.fetch_add(1, std::memory_order_relaxed);
+  ++wpg::testing::t_allocations;
   const auto a = static_cast<std::size_t>(align);
   if (void* p = std::aligned_alloc(a, (size + a - 1) / a * a))
     return p;
