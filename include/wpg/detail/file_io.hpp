@@ -71,16 +71,28 @@ inline bool write_all(int fd, std::string_view text) noexcept {
 }
 
 /// Replaces the file at `path` with `text` atomically: the text goes to `tmp_path` first, which
-/// is then renamed over `path`, so a reader (or a resumed run) sees the old file or the new one,
-/// never a torn one. Throws IoError naming the file on failure.
+/// is then swapped with `path`, so a reader (or a resumed run) sees the old file or the new one,
+/// never a torn one. Afterwards `tmp_path` holds the previous version.
+///
+/// Why not write-then-rename-over: on ext4 (auto_da_alloc) renaming over an existing file, or
+/// truncating one to zero, forces the new data to disk, about 0.5 ms per call, which would
+/// dominate a trial. Rewriting `tmp_path` in place and exchanging the two names
+/// (renameat2 RENAME_EXCHANGE) unlinks nothing and truncates nothing to zero. Where the
+/// exchange is unavailable, or `path` does not exist yet, a plain rename is used.
+/// Throws IoError naming the file on failure.
 inline void write_file_atomically(const std::filesystem::path& path,
                                   const std::filesystem::path& tmp_path, std::string_view text) {
-  const int fd = ::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  const int fd = ::open(tmp_path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
     fail_io("cannot create", tmp_path);
-  const bool written = write_all(fd, text);
+  const bool written = write_all(fd, text) && ::ftruncate(fd, static_cast<off_t>(text.size())) == 0;
   if (::close(fd) != 0 || !written)
     fail_io("cannot write", tmp_path);
+  if (::renameat2(AT_FDCWD, tmp_path.c_str(), AT_FDCWD, path.c_str(), RENAME_EXCHANGE) == 0) {
+    return;
+  }
+  if (errno != ENOENT && errno != EINVAL && errno != ENOSYS)
+    fail_io("cannot replace", path);
   if (::rename(tmp_path.c_str(), path.c_str()) != 0)
     fail_io("cannot replace", path);
 }
