@@ -26,9 +26,7 @@ class GaussianSampler {
 
   /// Runtime dimension `dim` (which must equal N when N is fixed).
   GaussianSampler(Index dim, double sigma) : m_dim(dim), m_sigma(sigma) {
-    if (dim < 1 || (N != Dynamic && dim != N)) {
-      detail::fail("GaussianSampler", "dim", N == Dynamic ? ">= 1" : "equal to N", dim);
-    }
+    detail::require_sampler_dim<N>("GaussianSampler", dim);
     detail::require_positive("GaussianSampler", "sigma", sigma);
   }
 

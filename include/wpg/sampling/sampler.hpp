@@ -6,7 +6,9 @@
 #include <concepts>
 #include <istream>
 #include <ostream>
+#include <string_view>
 
+#include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
 
@@ -32,4 +34,15 @@ concept Sampler = requires(S s, const S cs, Rng& rng, Vector<S::Dim>& out, std::
   s.load(is);
 };
 
+namespace detail {
+
+/// The dimension check every sampler constructor makes: dim >= 1, and dim == N when N is fixed.
+template <int N>
+void require_sampler_dim(std::string_view sampler, Index dim) {
+  if (dim < 1 || (N != Dynamic && dim != N)) {
+    fail(sampler, "dim", N == Dynamic ? ">= 1" : "equal to N", dim);
+  }
+}
+
+}  // namespace detail
 }  // namespace wpg

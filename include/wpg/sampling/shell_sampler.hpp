@@ -26,9 +26,7 @@ class ShellSampler {
 
   /// Runtime dimension `dim` (which must equal N when N is fixed).
   ShellSampler(Index dim, double radius) : m_dim(dim), m_radius(radius) {
-    if (dim < 1 || (N != Dynamic && dim != N)) {
-      detail::fail("ShellSampler", "dim", N == Dynamic ? ">= 1" : "equal to N", dim);
-    }
+    detail::require_sampler_dim<N>("ShellSampler", dim);
     detail::require_positive("ShellSampler", "radius", radius);
   }
 
