@@ -217,7 +217,9 @@ class Learner {
     m_resumed = true;
   }
 
-  /// Runs trials until `params.trials` are done, a callback returns false, or the rig fails.
+  /// Runs trials until `params.trials` are done, a callback returns false, or the rig fails,
+  /// then brings the rig to rest with stop(). The checkpoint is written before the stop, so a
+  /// resumed run continues from the state the last trial left.
   RunSummary run(const TrialCallback& callback = {}) {
     open_log();
     RunSummary summary;
@@ -249,6 +251,7 @@ class Learner {
       }
       if (callback && !callback(result)) {
         summary.reason = StopReason::callback;
+        (void)m_rig.stop();
         return summary;
       }
     }
