@@ -5,8 +5,11 @@
 //    hand-fused in one loop with the direction and the cost inlined (no sampler, no callable).
 // benchmarks/snr_reference.py times a vectorised numpy implementation of the same estimator;
 // benchmarks/run_snr_bench.py runs both and prints the ratios (docs/performance.md).
+#include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <utility>
 
 #include <benchmark/benchmark.h>
 
@@ -52,7 +55,9 @@ void BM_MonteCarlo(benchmark::State& state) {
                                   Bowl<N>{}, w0, params)
                 .snr.value;
     }
-    benchmark::DoNotOptimize(snr);
+    // The const overload: GCC 12 at -O3 loses the store before the "+m,r" asm of the non-const
+    // one, which left the reported "snr" counter stale (google/benchmark#903, GCC PR 92597).
+    benchmark::DoNotOptimize(std::as_const(snr));
     ++params.seed;
   }
   state.counters["samples_per_s"] =
@@ -75,6 +80,79 @@ void BM_Limit_RngWords(benchmark::State& state) {
   state.counters["samples_per_s"] =
       benchmark::Counter(static_cast<double>(kSamples) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
+}
+
+// GCC/Clang vector extensions, mapped onto the target's SIMD (two SSE2 registers each on baseline
+// x86-64, one AVX2 register with -march=native). Only ever locals, so no function's ABI depends
+// on the target.
+typedef std::uint64_t U64x4 __attribute__((vector_size(32)));
+typedef std::int64_t I64x4 __attribute__((vector_size(32)));
+typedef double F64x4 __attribute__((vector_size(32)));
+
+constexpr std::uint64_t kNormals = 1u << 22;
+
+// A floor for exact double-precision normals on this machine: eight xoshiro256++ lanes in SIMD
+// registers and the ziggurat's common path (one word, a table lookup, a multiply: 98.5 % of
+// draws) four at a time. Rejected words are counted, not redrawn, so this undercuts any exact
+// ziggurat; a sample needs N + 1 normals, which bounds the estimator's rate from above.
+void BM_Limit_SimdNormals(benchmark::State& state) {
+  constexpr std::size_t kVectors = 2;  // 8 lanes
+  constexpr std::size_t kBlock = 256;  // normals per block: kBlock / 8 rounds of the lanes
+  const auto& t = wpg::detail::normal_ziggurat();
+  std::array<double, 256> limit{};
+  for (std::size_t i = 0; i < limit.size(); ++i)
+    limit[i] = static_cast<double>(t.k[i]);
+  wpg::Rng seed(1);
+  U64x4 a[kVectors], b[kVectors], c[kVectors], d[kVectors];
+  for (std::size_t v = 0; v < kVectors; ++v) {
+    for (int l = 0; l < 4; ++l) {
+      a[v][l] = seed();
+      b[v][l] = seed();
+      c[v][l] = seed();
+      d[v][l] = seed();
+    }
+  }
+  alignas(64) std::array<std::uint64_t, kBlock> bits{};
+  alignas(64) std::array<double, kBlock> normals{};
+  std::int64_t rejected = 0;
+  double checksum = 0.0;
+  for (auto _ : state) {
+    for (std::uint64_t block = 0; block < kNormals / kBlock; ++block) {
+      for (std::size_t r = 0; r < kBlock / (4 * kVectors); ++r) {
+        for (std::size_t v = 0; v < kVectors; ++v) {  // xoshiro256++, as wpg::Rng
+          const U64x4 sum = a[v] + d[v];
+          const U64x4 word = ((sum << 23) | (sum >> 41)) + a[v];
+          std::memcpy(bits.data() + (r * kVectors + v) * 4, &word, sizeof(word));
+          const U64x4 shifted = b[v] << 17;
+          c[v] ^= a[v];
+          d[v] ^= b[v];
+          b[v] ^= c[v];
+          a[v] ^= d[v];
+          c[v] ^= shifted;
+          d[v] = (d[v] << 45) | (d[v] >> 19);
+        }
+      }
+      for (std::size_t k = 0; k < kBlock; k += 4) {  // detail::standard_normal's common path
+        U64x4 u;
+        std::memcpy(&u, bits.data() + k, sizeof(u));
+        const U64x4 layer = u & 0xff;
+        const U64x4 magnitude = u >> 12;
+        const F64x4 width = {t.w[layer[0]], t.w[layer[1]], t.w[layer[2]], t.w[layer[3]]};
+        const F64x4 bound = {limit[layer[0]], limit[layer[1]], limit[layer[2]], limit[layer[3]]};
+        // magnitude < 2^52 converts exactly: set it as the mantissa of 2^52, subtract 2^52.
+        const F64x4 x = __builtin_bit_cast(F64x4, magnitude | 0x4330000000000000ULL) - 0x1.0p52;
+        const U64x4 value = __builtin_bit_cast(U64x4, x * width) ^ ((u & 0x100) << 55);
+        std::memcpy(normals.data() + k, &value, sizeof(value));
+        const I64x4 out = x >= bound;  // -1 where the word falls outside the quick accept
+        rejected -= out[0] + out[1] + out[2] + out[3];
+      }
+      checksum += normals[block % kBlock];
+    }
+    benchmark::DoNotOptimize(std::as_const(checksum));
+  }
+  const double drawn = static_cast<double>(kNormals) * static_cast<double>(state.iterations());
+  state.counters["normals_per_s"] = benchmark::Counter(drawn, benchmark::Counter::kIsRate);
+  state.counters["rejected"] = static_cast<double>(rejected) / drawn;
 }
 
 template <int N, bool Shell>
@@ -145,6 +223,7 @@ BENCHMARK(BM_MonteCarlo<5, false>)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Limit_RngWords<2>)->Name("Limit/rng_words/N:2")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Limit_RngWords<5>)->Name("Limit/rng_words/N:5")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Limit_SimdNormals)->Name("Limit/simd_normals")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Limit_Fused<2, true>)->Name("Limit/fused/shell/N:2")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Limit_Fused<2, false>)
     ->Name("Limit/fused/gaussian/N:2")

@@ -1,8 +1,13 @@
 #!/usr/bin/env bash
 # Runs bench_snr (C++) and snr_reference.py (numpy) in the same run and prints the table of
-# docs/performance.md, "SNR estimators": samples/s, the ratio to numpy, and the fraction of the
-# machine's limit (the fused RNG + arithmetic loop) the estimator reaches.
+# docs/performance.md, "SNR estimators": samples/s, the ratio to numpy, the fraction of the
+# machine's limit (the fused RNG + arithmetic loop) the estimator reaches, and the bound that the
+# SIMD normal floor (Limit/simd_normals) puts on any estimator: N + 1 normals per sample and
+# nothing else.
 #   benchmarks/run_snr_bench.sh [build-dir]     (default build/release, configured if missing)
+# The floor is lowest with AVX2/AVX-512, so run it on a -march=native build as well:
+#   cmake -S . -B build/native -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS=-march=native \
+#     -DWPG_BUILD_TESTS=OFF -DWPG_BUILD_EXAMPLES=OFF && benchmarks/run_snr_bench.sh build/native
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
@@ -28,9 +33,13 @@ def rate(name, clock):  # M samples/s from the median time of one iteration
     b = cpp[name]
     return samples / (b[clock] * scale[b["time_unit"]]) / 1e6
 print("1 thread and numpy: per CPU second (robust to load); 2 threads: per wall-clock second.")
+simd = cpp["Limit/simd_normals"]  # normals/s of the SIMD floor (common path only)
+simd_rate = (1 << 22) / (simd["cpu_time"] * scale[simd["time_unit"]]) / 1e6
+print(f"SIMD normal floor: {simd_rate:.0f} M normals/s ({1e3 / simd_rate:.2f} ns each)")
 print("| workload | numpy [M/s] | wpg 1 thread [M/s] | wpg / numpy | wpg 2 threads [M/s] |"
-      " 2 threads / 1 (wall) | fused limit [M/s] | wpg / limit | RNG words only [M/s] |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+      " 2 threads / 1 (wall) | fused limit [M/s] | wpg / limit | RNG words only [M/s] |"
+      " SIMD normals bound [M/s] | bound / numpy |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for n in (2, 5):
     for s in ("shell", "gaussian"):
         one = f"MonteCarlo/{s}/N:{n}/threads:1/real_time"
@@ -40,7 +49,8 @@ for n in (2, 5):
         lim = rate(f"Limit/fused/{s}/N:{n}", "cpu_time")
         words = rate(f"Limit/rng_words/N:{n}", "cpu_time")
         np_rate = ref[f"{s}/N:{n}"]["samples_per_cpu_s"] / 1e6
+        bound = simd_rate / (n + 1)  # N + 1 normals per sample, nothing else
         print(f"| {s}, N = {n} | {np_rate:.2f} | {one_cpu:.1f} | {one_cpu / np_rate:.1f}x |"
               f" {rate(two, 'real_time'):.1f} | {speedup:.2f}x | {lim:.1f} | {one_cpu / lim:.0%} |"
-              f" {words:.0f} |")
+              f" {words:.0f} | {bound:.0f} | {bound / np_rate:.1f}x |")
 PY
