@@ -28,4 +28,8 @@ if(WPG_BUILD_EXAMPLES)
   add_test(NAME cli.wpg_learn COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wpg_learn.sh
                                       $<TARGET_FILE:wpg-learn>)
   set_tests_properties(cli.wpg_learn PROPERTIES TIMEOUT 300)
+  # wpg-learn against wpg-rig-sim over TCP: same log as the mock, faults, stalls, absent rig.
+  add_test(NAME cli.wpg_learn_rig COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wpg_learn_rig.sh
+                                          $<TARGET_FILE:wpg-learn> $<TARGET_FILE:wpg-rig-sim>)
+  set_tests_properties(cli.wpg_learn_rig PROPERTIES TIMEOUT 300)
 endif()

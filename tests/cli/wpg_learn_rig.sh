@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# End-to-end checks of `wpg-learn --rig tcp://...` against wpg-rig-sim:
+#  - over TCP the trial log is byte-identical to the in-process mock plate's for the same seed;
+#  - a hardware fault stops the run with exit code 3 and a message that says to --resume, the log
+#    ends with the fault row and agrees with the uninterrupted run before it, and --resume on a
+#    healthy rig completes the run without touching the rows already written;
+#  - a rig that stops answering ends the run with exit code 3 and a timeout message;
+#  - a rig that is not there is exit code 1, a message naming the address, and no files.
+# Usage: wpg_learn_rig.sh PATH/TO/wpg-learn PATH/TO/wpg-rig-sim
+set -u
+learn="$1"
+sim="$2"
+dir=$(mktemp -d)
+sim_pid=""
+stop_sim() {
+  if [ -n "$sim_pid" ]; then
+    kill "$sim_pid" 2>/dev/null
+    wait "$sim_pid" 2>/dev/null
+    sim_pid=""
+  fi
+}
+trap 'stop_sim; rm -rf "$dir"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+# start_sim ARGS...: starts wpg-rig-sim on a free loopback port and sets $addr to its address.
+start_sim() {
+  stop_sim
+  : >"$dir/sim.out"
+  "$sim" --listen tcp://127.0.0.1:0 --seed 7 "$@" >"$dir/sim.out" 2>"$dir/sim.err" &
+  sim_pid=$!
+  addr=""
+  for _ in $(seq 1 200); do
+    addr=$(sed -n 's/^wpg-rig-sim: serving on //p' "$dir/sim.out")
+    [ -n "$addr" ] && return 0
+    sleep 0.05
+  done
+  fail "wpg-rig-sim did not start: $(cat "$dir/sim.err")"
+  return 1
+}
+
+# run_learn NAME ARGS...: runs wpg-learn (20 trials, seed 7) with its log in $dir/NAME.csv,
+# stderr and stdout in $dir/NAME.out, and sets $code to its exit code.
+run_learn() {
+  local name="$1"
+  shift
+  timeout 60 "$learn" --quiet --trials 20 --seed 7 --log "$dir/$name.csv" "$@" \
+    >"$dir/$name.out" 2>&1
+  code=$?
+}
+rows() { echo $(($(wc -l <"$1") - 1)); }
+status_column() { cut -d, -f14 "$1" | tail -n +2; }
+
+run_learn mock
+[ "$code" -eq 0 ] || fail "the mock run exited with $code: $(cat "$dir/mock.out")"
+
+# 1. Same seed, same log, whether the plate is in-process or behind the protocol.
+start_sim && {
+  run_learn tcp --rig "$addr"
+  [ "$code" -eq 0 ] || fail "the TCP run exited with $code: $(cat "$dir/tcp.out")"
+  cmp -s "$dir/mock.csv" "$dir/tcp.csv" || fail "the TCP log differs from the mock plate's"
+}
+
+# 2. A hardware fault part-way, then resume on a healthy rig.
+start_sim --fault-after 300 && {
+  run_learn fault --rig "$addr"
+  [ "$code" -eq 3 ] || fail "a hardware fault exited with $code, expected 3"
+  grep -qF "rig fault (hardware" "$dir/fault.out" || fail "no hardware fault message: $(cat "$dir/fault.out")"
+  grep -qF -- "--resume" "$dir/fault.out" || fail "the fault message does not say to --resume"
+  [ -f "$dir/fault.csv.ckpt" ] || fail "no checkpoint after the fault"
+  done_rows=$(rows "$dir/fault.csv")
+  [ "$done_rows" -ge 2 ] && [ "$done_rows" -lt 20 ] || fail "the fault came after $done_rows trials"
+  [ "$(status_column "$dir/fault.csv" | tail -n 1)" = "rig_fault" ] ||
+    fail "the last row is not the rig fault"
+  head -n "$done_rows" "$dir/fault.csv" | cmp -s - <(head -n "$done_rows" "$dir/mock.csv") ||
+    fail "the rows before the fault differ from the uninterrupted run"
+  cp "$dir/fault.csv" "$dir/before_resume.csv"
+  start_sim && {
+    run_learn fault --rig "$addr" --resume
+    [ "$code" -eq 0 ] || fail "the resumed run exited with $code: $(cat "$dir/fault.out")"
+    [ "$(rows "$dir/fault.csv")" -eq 20 ] || fail "the resumed log has $(rows "$dir/fault.csv") rows"
+    [ "$(cut -d, -f1 "$dir/fault.csv" | tail -n +2 | tr '\n' ' ')" = "$(seq -s ' ' 1 20) " ] ||
+      fail "the resumed log's trial numbers are not 1 to 20"
+    head -n "$((done_rows + 1))" "$dir/fault.csv" | cmp -s - "$dir/before_resume.csv" ||
+      fail "the resume changed rows written before the fault"
+  }
+}
+
+# 3. A rig that stops answering: a typed timeout, not a hang.
+start_sim --stall-after 300 && {
+  run_learn stall --rig "$addr"
+  [ "$code" -eq 3 ] || fail "a stalled rig exited with $code, expected 3"
+  grep -qF "timeout" "$dir/stall.out" || fail "no timeout message: $(cat "$dir/stall.out")"
+  [ "$(status_column "$dir/stall.csv" | tail -n 1)" = "rig_fault" ] ||
+    fail "the stalled run's last row is not a rig fault"
+}
+stop_sim
+
+# 4. Nobody listening: exit 1, the address in the message, nothing written.
+run_learn absent --rig tcp://127.0.0.1:1
+[ "$code" -eq 1 ] || fail "an absent rig exited with $code, expected 1"
+grep -qF "tcp://127.0.0.1:1" "$dir/absent.out" || fail "the message does not name the address"
+[ ! -e "$dir/absent.csv" ] || fail "an absent rig left a log behind"
+
+if [ "$failures" -eq 0 ]; then echo "wpg-learn --rig tcp: all checks passed"; fi
+exit $((failures > 0))
