@@ -165,18 +165,35 @@ struct Optimum {
   double snr = 0.0;
 };
 
+}  // namespace wpg::snr
+
+namespace wpg::detail {
+
+/// s = sqrt(e^2 + sigma_v^2): the baseline error and the noise enter both optima only through it.
+inline double error_scale(const snr::QuadraticModel& m) {
+  return std::sqrt(m.baseline_error * m.baseline_error + m.noise_variance);
+}
+
+/// Both optima without curvature: the SNR grows with the magnitude towards its phi = 0 value.
+inline snr::Optimum optimum_without_curvature(const snr::QuadraticModel& m) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  return {.parameter = kInf, .magnitude = kInf, .snr = snr::snr_from_phi(m.dim, 0.0)};
+}
+
+}  // namespace wpg::detail
+
+namespace wpg::snr {
+
 /// Maximises the exact Gaussian SNR over sigma (docs/snr.md): with s = sqrt(e^2 + sigma_v^2),
 /// sigma*^2 = 2 s / (|h| sqrt((N+2)(N+4))) and
 /// phi* = (|h| s sqrt((N+2)(N+4)) + h e (N+2)) / |g|^2.
 inline Optimum optimal_gaussian(const QuadraticModel& m) {
   m.validate();
+  if (m.curvature == 0.0)
+    return detail::optimum_without_curvature(m);
   const double n = static_cast<double>(m.dim);
-  const double s = std::sqrt(m.baseline_error * m.baseline_error + m.noise_variance);
+  const double s = detail::error_scale(m);
   const double h = m.curvature;
-  if (h == 0.0) {
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    return {.parameter = kInf, .magnitude = kInf, .snr = snr_from_phi(m.dim, 0.0)};
-  }
   const double root = std::sqrt((n + 2.0) * (n + 4.0));
   const double sigma = std::sqrt(2.0 * s / (std::abs(h) * root));
   const double phi = std::max(0.0, (std::abs(h) * s * root + h * m.baseline_error * (n + 2.0)) /
@@ -188,13 +205,11 @@ inline Optimum optimal_gaussian(const QuadraticModel& m) {
 /// r*^2 = 2 s / |h| and phi* = (N + 2)(|h| s + h e) / |g|^2.
 inline Optimum optimal_shell(const QuadraticModel& m) {
   m.validate();
+  if (m.curvature == 0.0)
+    return detail::optimum_without_curvature(m);
   const double n = static_cast<double>(m.dim);
-  const double s = std::sqrt(m.baseline_error * m.baseline_error + m.noise_variance);
+  const double s = detail::error_scale(m);
   const double h = m.curvature;
-  if (h == 0.0) {
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    return {.parameter = kInf, .magnitude = kInf, .snr = snr_from_phi(m.dim, 0.0)};
-  }
   const double radius = std::sqrt(2.0 * s / std::abs(h));
   const double phi = std::max(0.0, (n + 2.0) * (std::abs(h) * s + h * m.baseline_error) /
                                        (m.gradient_norm * m.gradient_norm));
