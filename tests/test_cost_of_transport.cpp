@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "support/allocation_counter.hpp"
+#include "support/invalid_argument.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/rig/mock_plate.hpp>
@@ -24,6 +25,7 @@ using wpg::CostOfTransportStatus;
 using wpg::Index;
 using wpg::StrokeRecord;
 using wpg::TareMode;
+using wpg::testing::invalid_argument_message;
 constexpr double kPi = std::numbers::pi;
 
 using Signal = std::function<double(double)>;
@@ -72,15 +74,6 @@ struct Viscous {
     return damping_n_s_m * amplitude_m * amplitude_m * omega() * omega() * period_s / 2.0;
   }
 };
-
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const wpg::InvalidArgument& e) {
-    return e.what();
-  }
-  return "no exception";
-}
 
 TEST(CostOfTransport, ViscousLoadMatchesTheClosedForm) {
   const Viscous v;
@@ -304,21 +297,21 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
 
   StrokeRecord nan_sample = good;
   nan_sample.force_n(17) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(message_of([&] { cot.evaluate(nan_sample); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(nan_sample); }),
             "StrokeRecord: force_n[17] must be finite (got nan)");
 
   StrokeRecord mismatched = good;
   mismatched.x_rad.resize(1999);
-  EXPECT_EQ(message_of([&] { cot.evaluate(mismatched); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(mismatched); }),
             "StrokeRecord: x_rad length must be equal to z_measured_m's length 2000 (got 1999)");
 
   StrokeRecord short_record = good;
   short_record.periods = 3;
-  EXPECT_EQ(message_of([&] { cot.evaluate(short_record); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(short_record); }),
             "StrokeRecord: duration must be at least periods * period_s = 3 s; record more "
             "samples or lower `periods` (got 2)");
   CostOfTransport settling({.settling_periods = 2});
-  EXPECT_EQ(message_of([&] { settling.evaluate(good); }),
+  EXPECT_EQ(invalid_argument_message([&] { settling.evaluate(good); }),
             "CostOfTransport: record duration must be at least (settling_periods + 1) * "
             "period_s = 3 s; record more periods or lower settling_periods (got 2)");
 
@@ -329,7 +322,7 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
   // 101/1024 s: exactly representable, so the message reads the same in any number format.
   non_monotone.time_s(99) = 0.0986328125;
   non_monotone.time_s(100) = 0.0986328125;
-  EXPECT_EQ(message_of([&] { cot.evaluate(non_monotone); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(non_monotone); }),
             "StrokeRecord: time_s[100] must be > time_s[99] = 0.0986328125 (got 0.0986328125)");
 
   StrokeRecord irregular = good;
@@ -337,7 +330,7 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
   for (Index i = 0; i < good.size(); ++i)
     irregular.time_s(i) = good.time(i);
   irregular.time_s(500) += 0.0004;  // 40 % of the interval
-  EXPECT_EQ(message_of([&] { cot.evaluate(irregular); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(irregular); }),
             "CostOfTransport: time_s[500] - time_s[499] must be within 1% of 1 / sample_rate_hz = "
             "0.001 s: the low-pass needs uniform sampling; resample the record, or set "
             "lowpass_cutoff_hz = 0 (got 0.0013999999999999568)");
@@ -347,21 +340,21 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
   StrokeRecord slow = good;
   slow.sample_rate_hz = 30.0;
   slow.period_s = 2000.0 / 30.0 / 2.0;
-  EXPECT_EQ(message_of([&] { cot.evaluate(slow); }),
+  EXPECT_EQ(invalid_argument_message([&] { cot.evaluate(slow); }),
             "CostOfTransport: lowpass_cutoff_hz must be < sample_rate_hz / 2 = 15 Hz of the "
             "record; lower it, or set 0 to disable filtering (got 20)");
 }
 
 TEST(CostOfTransport, BadParametersGiveClearErrors) {
-  EXPECT_EQ(message_of([] { CostOfTransport({.mass_kg = 0.0}); }),
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.mass_kg = 0.0}); }),
             "CostOfTransport: mass_kg must be finite and > 0 (got 0)");
-  EXPECT_EQ(message_of([] { CostOfTransport({.lever_radius_m = -0.5}); }),
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.lever_radius_m = -0.5}); }),
             "CostOfTransport: lever_radius_m must be finite and > 0 (got -0.5)");
-  EXPECT_EQ(message_of([] { CostOfTransport({.lowpass_cutoff_hz = -1.0}); }),
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.lowpass_cutoff_hz = -1.0}); }),
             "CostOfTransport: lowpass_cutoff_hz must be finite and >= 0 (got -1)");
-  EXPECT_EQ(message_of([] { CostOfTransport({.lowpass_order = 9}); }),
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.lowpass_order = 9}); }),
             "CostOfTransport: lowpass_order must be in [1, 8] (got 9)");
-  EXPECT_EQ(message_of([] { CostOfTransport({.settling_periods = -1}); }),
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.settling_periods = -1}); }),
             "CostOfTransport: settling_periods must be >= 0 (got -1)");
 }
 

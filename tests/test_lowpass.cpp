@@ -7,12 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/invalid_argument.hpp"
 #include <wpg/reward/lowpass.hpp>
 
 namespace {
 
 using wpg::ZeroPhaseLowPass;
 using wpg::ZeroPhaseLowPassParams;
+using wpg::testing::invalid_argument_message;
 constexpr double kPi = std::numbers::pi;
 
 // Amplitude response of the forward-backward digital Butterworth: one pass has
@@ -215,31 +217,24 @@ TEST(ZeroPhaseLowPass, FiltersTheColumnsOfAMatrixAsSeparateSignals) {
 }
 
 TEST(ZeroPhaseLowPass, RejectsBadParametersAndSignals) {
-  const auto message_of = [](auto&& f) {
-    try {
-      f();
-    } catch (const wpg::InvalidArgument& e) {
-      return std::string(e.what());
-    }
-    return std::string("no exception");
-  };
-  EXPECT_EQ(message_of([] { ZeroPhaseLowPass({.order = 0}); }),
+  EXPECT_EQ(invalid_argument_message([] { ZeroPhaseLowPass({.order = 0}); }),
             "ZeroPhaseLowPass: order must be in [1, 8] (got 0)");
-  EXPECT_EQ(message_of([] { ZeroPhaseLowPass({.cutoff_hz = 500.0, .sample_rate_hz = 1000.0}); }),
+  EXPECT_EQ(invalid_argument_message(
+                [] { ZeroPhaseLowPass({.cutoff_hz = 500.0, .sample_rate_hz = 1000.0}); }),
             "ZeroPhaseLowPass: cutoff_hz must be in (0, sample_rate_hz / 2) = (0, 500) (got 500)");
-  EXPECT_EQ(message_of([] { ZeroPhaseLowPass({.sample_rate_hz = -1.0}); }),
+  EXPECT_EQ(invalid_argument_message([] { ZeroPhaseLowPass({.sample_rate_hz = -1.0}); }),
             "ZeroPhaseLowPass: sample_rate_hz must be finite and > 0 (got -1)");
   ZeroPhaseLowPass filter;
   Eigen::VectorXd one(1);
   one << 1.0;
-  EXPECT_EQ(message_of([&] { filter.apply(one, one); }),
+  EXPECT_EQ(invalid_argument_message([&] { filter.apply(one, one); }),
             "ZeroPhaseLowPass: signal length must be >= 2 samples (got 1)");
   Eigen::VectorXd in = Eigen::VectorXd::Zero(10);
   Eigen::VectorXd out(9);
-  EXPECT_EQ(message_of([&] { filter.apply(in, out); }),
+  EXPECT_EQ(invalid_argument_message([&] { filter.apply(in, out); }),
             "ZeroPhaseLowPass: output length must be equal to the input length 10 (got 9)");
   Eigen::MatrixXd two(10, 2);
-  EXPECT_EQ(message_of([&] { filter.apply(two, in); }),
+  EXPECT_EQ(invalid_argument_message([&] { filter.apply(two, in); }),
             "ZeroPhaseLowPass: output columns must be equal to the input columns 2 (got 1)");
 }
 

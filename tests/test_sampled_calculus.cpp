@@ -5,12 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/invalid_argument.hpp"
 #include <wpg/reward/sampled_calculus.hpp>
 
 namespace {
 
 using wpg::Index;
 using wpg::PeriodWindow;
+using wpg::testing::invalid_argument_message;
 constexpr double kPi = std::numbers::pi;
 
 // A non-uniform grid: t_i = i h + 0.3 h sin(1.7 i), strictly increasing.
@@ -20,15 +22,6 @@ Eigen::VectorXd jittered_times(Index n, double h) {
     t(i) = static_cast<double>(i) * h + 0.3 * h * std::sin(1.7 * static_cast<double>(i));
   }
   return t;
-}
-
-std::string message_of(auto&& f) {
-  try {
-    f();
-  } catch (const wpg::InvalidArgument& e) {
-    return e.what();
-  }
-  return "no exception";
 }
 
 TEST(Differentiate, IsExactForQuadraticsOnANonUniformGrid) {
@@ -96,16 +89,16 @@ TEST(IntegratePeriods, RejectsWindowsThatDoNotFit) {
   const auto time = [](Index i) { return 0.01 * static_cast<double>(i); };  // 0 .. 0.99 s
   const Eigen::VectorXd y = Eigen::VectorXd::Ones(n);
   Eigen::VectorXd per(1);
-  EXPECT_EQ(message_of([&] {
+  EXPECT_EQ(invalid_argument_message([&] {
               wpg::integrate_periods(time, y, PeriodWindow{-0.5, 1.0, 1}, per);
             }),
             "integrate_periods: window.start_s must be >= the first sample time 0 (got -0.5)");
-  EXPECT_EQ(message_of([&] {
+  EXPECT_EQ(invalid_argument_message([&] {
               wpg::integrate_periods(time, y, PeriodWindow{0.02, 1.0, 1}, per);
             }),
             "integrate_periods: window end must be <= the last sample time plus one sample "
             "interval = 1 (got 1.02)");
-  EXPECT_EQ(message_of([&] {
+  EXPECT_EQ(invalid_argument_message([&] {
               wpg::integrate_periods(time, y, PeriodWindow{0.0, 0.4, 2}, per);
             }),
             "integrate_periods: per_period length must be equal to window.periods = 2 (got 1)");

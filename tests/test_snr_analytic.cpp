@@ -7,12 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include "support/invalid_argument.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
 
 using wpg::snr::QuadraticModel;
 using wpg::snr::UpdatePower;
+using wpg::testing::expect_invalid_argument;
 
 // Composite Simpson weights on n (even) intervals of [a, b]; calls f(x, weight).
 template <class F>
@@ -218,28 +220,21 @@ TEST(SnrAnalytic, OptimumLimits) {
   EXPECT_DOUBLE_EQ(wpg::snr::optimal_shell(offset).snr, 1.5);
 }
 
-template <class F>
-void expect_invalid(F&& f, const std::string& fragment) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << fragment << "'";
-  } catch (const wpg::InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-}
-
 TEST(SnrAnalytic, BadInputIsRejectedWithAClearMessage) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  expect_invalid([] { wpg::snr::noiseless_first_order_snr(1); }, "dim");
-  expect_invalid([] { wpg::snr::gaussian_phi({.dim = 1}, 1.0); }, "dim must be >= 2");
-  expect_invalid([] { wpg::snr::shell_phi({.gradient_norm = 0.0}, 1.0); },
-                 "gradient_norm must be finite and > 0 (the SNR of eq. (5) is undefined");
-  expect_invalid([&] { wpg::snr::shell_phi({.gradient_norm = nan}, 1.0); }, "gradient_norm");
-  expect_invalid([] { wpg::snr::shell_phi({}, -1.0); }, "radius must be finite and > 0 (got -1)");
-  expect_invalid([] { wpg::snr::gaussian_phi({}, -0.5); }, "sigma must be finite and > 0");
-  expect_invalid([] { wpg::snr::optimal_shell({.noise_variance = -1.0}); }, "noise_variance");
-  expect_invalid([] { wpg::snr::paper_eq14_phi(0.0, 1.0, 1.0, 0.0); }, "gradient_norm");
-  expect_invalid([] { wpg::snr::snr_from_phi(3, -1.0); }, "phi");
+  expect_invalid_argument([] { wpg::snr::noiseless_first_order_snr(1); }, "dim");
+  expect_invalid_argument([] { wpg::snr::gaussian_phi({.dim = 1}, 1.0); }, "dim must be >= 2");
+  expect_invalid_argument([] { wpg::snr::shell_phi({.gradient_norm = 0.0}, 1.0); },
+                          "gradient_norm must be finite and > 0 (the SNR of eq. (5) is undefined");
+  expect_invalid_argument([&] { wpg::snr::shell_phi({.gradient_norm = nan}, 1.0); },
+                          "gradient_norm");
+  expect_invalid_argument([] { wpg::snr::shell_phi({}, -1.0); },
+                          "radius must be finite and > 0 (got -1)");
+  expect_invalid_argument([] { wpg::snr::gaussian_phi({}, -0.5); }, "sigma must be finite and > 0");
+  expect_invalid_argument([] { wpg::snr::optimal_shell({.noise_variance = -1.0}); },
+                          "noise_variance");
+  expect_invalid_argument([] { wpg::snr::paper_eq14_phi(0.0, 1.0, 1.0, 0.0); }, "gradient_norm");
+  expect_invalid_argument([] { wpg::snr::snr_from_phi(3, -1.0); }, "phi");
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/invalid_argument.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -16,6 +17,7 @@ namespace {
 using wpg::snr::MonteCarloParams;
 using wpg::snr::QuadraticModel;
 using VectorX = wpg::Vector<wpg::Dynamic>;
+using wpg::testing::expect_invalid_argument;
 
 // J(w) = J0 + g.(w - w0) + (h/2)|w - w0|^2 written in absolute coordinates around a minimum, so
 // that the gradient the estimator sees at w0 has norm |g|.
@@ -174,56 +176,47 @@ TEST(SnrMonteCarlo, ReproducibleFromTheSeedForAnyThreadCount) {
   EXPECT_EQ(one.samples, 20000u);
 }
 
-template <class F>
-void expect_invalid(F&& f, const std::string& fragment) {
-  try {
-    f();
-    ADD_FAILURE() << "no exception; expected one mentioning '" << fragment << "'";
-  } catch (const wpg::InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
-}
-
 TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
   const auto bowl1 = [](const wpg::Vector<1>& w) { return w.squaredNorm(); };
-  expect_invalid(
+  expect_invalid_argument(
       [&] { wpg::snr::monte_carlo(wpg::ShellSampler<1>(1.0), bowl1, wpg::Vector<1>::Ones()); },
       "sampler dim must be >= 2");
   const Bowl<2> bowl{wpg::Vector<2>::Zero(), 2.0};
   // At the minimum the finite-difference gradient is zero: the SNR is undefined.
-  expect_invalid(
+  expect_invalid_argument(
       [&] { wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Zero()); },
       "finite-difference gradient norm must be > 0");
   MonteCarloParams<2> params;
   params.gradient = wpg::Vector<2>::Zero();
-  expect_invalid(
+  expect_invalid_argument(
       [&] {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "gradient norm must be > 0 (the SNR of eq. (5) is undefined at a zero gradient)");
   params.gradient = wpg::Vector<2>(1.0, std::numeric_limits<double>::quiet_NaN());
-  expect_invalid(
+  expect_invalid_argument(
       [&] {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "gradient[1] must be finite (got nan)");
-  expect_invalid([] { wpg::ShellSampler<2> bad(-1.0); }, "radius must be finite and > 0 (got -1)");
-  expect_invalid([] { wpg::GaussianSampler<2> bad(-0.1); }, "sigma");
+  expect_invalid_argument([] { wpg::ShellSampler<2> bad(-1.0); },
+                          "radius must be finite and > 0 (got -1)");
+  expect_invalid_argument([] { wpg::GaussianSampler<2> bad(-0.1); }, "sigma");
   params.gradient.reset();
   params.samples = 10;
-  expect_invalid(
+  expect_invalid_argument(
       [&] {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "samples must be >= 2 * batches");
   params = {.threads = 0};
-  expect_invalid(
+  expect_invalid_argument(
       [&] {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "threads");
   params = {.noise_std = -1.0};
-  expect_invalid(
+  expect_invalid_argument(
       [&] {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },

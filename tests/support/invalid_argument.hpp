@@ -1,0 +1,34 @@
+// The message of the wpg::InvalidArgument a callable throws, for the tests of bad input.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include <gtest/gtest.h>
+
+#include <wpg/core/error.hpp>
+
+namespace wpg::testing {
+
+/// What f() throws as wpg::InvalidArgument, or "no exception" if it returns. Any other
+/// exception propagates, which fails the test.
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  try {
+    std::forward<F>(f)();
+  } catch (const wpg::InvalidArgument& e) {
+    return e.what();
+  }
+  return "no exception";
+}
+
+/// Expects f() to throw wpg::InvalidArgument with `fragment` in its message.
+template <class F>
+void expect_invalid_argument(F&& f, std::string_view fragment) {
+  const std::string message = invalid_argument_message(std::forward<F>(f));
+  EXPECT_NE(message.find(fragment), std::string::npos)
+      << "expected InvalidArgument mentioning '" << fragment << "'; got: " << message;
+}
+
+}  // namespace wpg::testing
