@@ -3,14 +3,20 @@
 // (wpg::StrokeLearningParams): shell sampling, one-flap online trials, from a smoothed square
 // wave, with the shell radius at 10 % of |w| rather than the rig's 4 % because MockPlate's
 // one-flap rewards are noisier (docs/learning.md).
+#include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <spawn.h>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -46,13 +52,15 @@ struct Options {
 
   /// The settings a checkpoint must agree with to be resumed: everything but the file names, the
   /// output options, the trial budget and the rig's address (a rig may come back at another port
-  /// or pty; the checkpoint itself tells a simulated plate's state from a real rig's).
+  /// or pty; the checkpoint itself tells a simulated plate's state from a real rig's). Doubles
+  /// are written in shortest round-trip form, so settings that differ in any digit differ here.
   std::string fingerprint() const {
+    using wpg::detail::to_text;
     std::ostringstream os;
-    os << "sampler=" << sampler << " radius=" << radius << " sigma=" << sigma
-       << " eta=" << learning_rate << " baseline=" << baseline << " k=" << periods_per_trial
-       << " s=" << settle_periods << " A=" << amplitude << " T=" << period << " init=" << init
-       << " seed=" << seed;
+    os << "sampler=" << sampler << " radius=" << to_text(radius) << " sigma=" << to_text(sigma)
+       << " eta=" << to_text(learning_rate) << " baseline=" << baseline
+       << " k=" << periods_per_trial << " s=" << settle_periods << " A=" << to_text(amplitude)
+       << " T=" << to_text(period) << " init=" << init << " seed=" << seed;
     return os.str();
   }
 };
@@ -69,27 +77,30 @@ Parameters parse_init(const std::string& init) {
     return wpg::SymmetricStroke::sine();
   if (init == "triangle")
     return wpg::SymmetricStroke::triangle();
-  Parameters w;
-  std::istringstream in(init);
-  std::string item;
-  int n = 0;
-  while (std::getline(in, item, ',')) {
-    if (n == 5)
-      break;
-    try {
-      std::size_t used = 0;
-      w(n) = std::stod(item, &used);
-      if (used != item.size())
-        throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw UsageError("--init: '" + item + "' is not a number");
-    }
-    ++n;
+  std::vector<std::string> items(1);  // split at every comma, keeping empty items
+  for (char c : init) {
+    if (c == ',')
+      items.emplace_back();
+    else
+      items.back() += c;
   }
-  if (n != 5 || in.rdbuf()->in_avail() > 0) {
+  if (items.size() != 5) {
     throw UsageError(
         "--init: expected square, sine, triangle or five numbers W1,W2,W3,W4,W5 (got '" + init +
         "')");
+  }
+  Parameters w;
+  for (int i = 0; i < 5; ++i) {
+    const std::string& item = items[static_cast<std::size_t>(i)];
+    try {
+      std::size_t used = 0;
+      w(i) = std::stod(item, &used);
+      if (used != item.size())
+        throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw UsageError("--init: '" + item + "' in '" + init +
+                       "' is not a number; expected W1,W2,W3,W4,W5");
+    }
   }
   if (!w.allFinite() || w.norm() == 0.0) {
     throw UsageError("--init: the five numbers must be finite and not all zero");
@@ -97,11 +108,17 @@ Parameters parse_init(const std::string& init) {
   return w;
 }
 
-/// Parses `moving-average[:GAMMA]`; returns gamma.
-double parse_moving_average(const std::string& baseline) {
+/// Parses `none` (no value) or `moving-average[:GAMMA]` (gamma).
+std::optional<double> parse_baseline(const std::string& baseline) {
   const std::string prefix = "moving-average";
+  if (baseline == "none")
+    return std::nullopt;
   if (baseline == prefix)
-    return 0.2;
+    return wpg::StrokeLearningParams{}.baseline_gamma;
+  if (baseline.rfind(prefix + ":", 0) != 0) {
+    throw UsageError("--baseline: expected none or moving-average[:GAMMA] (got '" + baseline +
+                     "')");
+  }
   try {
     std::size_t used = 0;
     const std::string value = baseline.substr(prefix.size() + 1);
@@ -114,6 +131,35 @@ double parse_moving_average(const std::string& baseline) {
                      baseline + "')");
   }
 }
+
+/// The mean reward of the first and of the last kWindow ok trials, kept without storing the
+/// others (a run may be long).
+class RewardWindows {
+ public:
+  static constexpr std::size_t kWindow = 20;
+
+  void add(double reward) {
+    if (m_count < kWindow)
+      m_first[m_count] = reward;
+    m_last[m_count % kWindow] = reward;
+    ++m_count;
+  }
+  std::size_t size() const { return std::min(m_count, kWindow); }
+  double first_mean() const { return mean(m_first); }
+  double last_mean() const { return mean(m_last); }
+
+ private:
+  double mean(const std::array<double, kWindow>& values) const {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < size(); ++i)
+      sum += values[i];
+    return size() > 0 ? sum / double(size()) : std::nan("");
+  }
+
+  std::array<double, kWindow> m_first{};
+  std::array<double, kWindow> m_last{};  // a ring: the last min(count, kWindow) rewards
+  std::size_t m_count = 0;
+};
 
 /// The progress display: a bar with the reward and an ETA on a terminal, plain lines otherwise.
 class Progress {
@@ -204,7 +250,40 @@ plot dir.'/waveforms.csv' using (strcol(1) eq 'initial' ? $2 : NaN):3 every ::1 
      '' using (strcol(1) eq 'final' ? $2 : NaN):3 every ::1 with lines lw 2 title 'final'
 )";
 
-/// Writes DIR/waveforms.csv and renders DIR/learning_curve.png and DIR/waveforms.png with gnuplot.
+/// `text` as a gnuplot single-quoted string, inside which nothing is substituted or escaped
+/// (unlike a double-quoted one, where backquotes run shell commands); a quote is written twice.
+std::string gnuplot_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) {
+    out += c;
+    if (c == '\'')
+      out += '\'';
+  }
+  return out + "'";
+}
+
+/// Runs `gnuplot SCRIPT` directly, without a shell; throws if it cannot start or fails.
+void run_gnuplot(const fs::path& script) {
+  std::string program = "gnuplot";
+  std::string argument = script.string();
+  char* argv[] = {program.data(), argument.data(), nullptr};
+  pid_t pid = 0;
+  if (const int error = ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv, environ)) {
+    throw std::runtime_error("cannot run gnuplot (" + std::string(std::strerror(error)) +
+                             "); install Debian's gnuplot-nox, or drop --plot");
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR)
+      throw std::runtime_error("waiting for gnuplot: " + std::string(std::strerror(errno)));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("gnuplot failed on '" + argument + "'; see its message above");
+  }
+}
+
+/// Writes DIR/waveforms.csv and DIR/plot.gp, and renders DIR/learning_curve.png and
+/// DIR/waveforms.png by running gnuplot on plot.gp.
 void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
           std::uint64_t trials_done) {
   fs::create_directories(o.plot_dir);
@@ -224,12 +303,15 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
     }
   }
   csv.close();
-  const std::string command = "gnuplot -e \"dir='" + o.plot_dir + "'; log='" + o.log + "'\" -";
-  FILE* gnuplot = ::popen(command.c_str(), "w");
-  if (gnuplot == nullptr || std::fputs(kPlotScript, gnuplot) < 0 || ::pclose(gnuplot) != 0) {
-    throw std::runtime_error("gnuplot failed to draw the plots into '" + o.plot_dir +
-                             "'; install Debian's gnuplot-nox, or drop --plot");
-  }
+  const fs::path script = fs::path(o.plot_dir) / "plot.gp";
+  std::ofstream gp(script);
+  gp << "dir = " << gnuplot_quoted(fs::absolute(o.plot_dir).string()) << '\n'
+     << "log = " << gnuplot_quoted(fs::absolute(o.log).string()) << '\n'
+     << kPlotScript;
+  gp.close();
+  if (!csv || !gp)
+    throw std::runtime_error("cannot write the plot data into '" + o.plot_dir + "'");
+  run_gnuplot(fs::absolute(script));  // absolute: a DIR starting with - is not an option
 }
 
 template <class Rig, class Sampler, class Baseline>
@@ -260,24 +342,16 @@ int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
   Progress progress(o.trials, o.quiet);
   progress.set_first(learner.trials_done());
   double smoothed = std::nan("");
-  std::vector<double> rewards;
-  rewards.reserve(o.trials);
+  RewardWindows rewards;
   const auto summary = learner.run([&](const wpg::TrialResult& r) {
     if (r.status == wpg::TrialStatus::ok) {
       smoothed = std::isnan(smoothed) ? r.reward : 0.9 * smoothed + 0.1 * r.reward;
-      rewards.push_back(r.reward);
+      rewards.add(r.reward);
     }
     progress.update(r, smoothed);
     return true;
   });
 
-  const auto mean_of = [&](std::size_t from, std::size_t to) {
-    double sum = 0.0;
-    for (std::size_t i = from; i < to; ++i)
-      sum += rewards[i];
-    return to > from ? sum / double(to - from) : std::nan("");
-  };
-  const std::size_t window = std::min<std::size_t>(20, rewards.size());
   const Parameters& w = learner.optimizer().parameters();
   std::fprintf(stderr,
                "wpg-learn: %llu trials done (%llu ok, %llu rejected, %llu invalid, %llu rig "
@@ -289,8 +363,8 @@ int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
                static_cast<unsigned long long>(summary.rejected),
                static_cast<unsigned long long>(summary.invalid),
                static_cast<unsigned long long>(summary.faults), progress.seconds_since_start(),
-               mean_of(0, window), mean_of(rewards.size() - window, rewards.size()), window, w(0),
-               w(1), w(2), w(3), w(4), o.log.c_str(), o.checkpoint.c_str());
+               rewards.first_mean(), rewards.last_mean(), rewards.size(), w(0), w(1), w(2), w(3),
+               w(4), o.log.c_str(), o.checkpoint.c_str());
   if (!o.plot_dir.empty()) {
     plot(o, stroke, w0 / w0.norm() * w.norm(), summary.trials);
     std::fprintf(stderr, "  plots: %s/learning_curve.png %s/waveforms.png\n", o.plot_dir.c_str(),
@@ -313,9 +387,9 @@ int learn_on(Rig& rig, const Options& o) {
   const double norm = parse_init(o.init).norm();
   const double sigma = o.sigma > 0.0 ? o.sigma : o.radius / std::sqrt(5.0);
   const auto with_baseline = [&](auto sampler) {
-    if (o.baseline == "none")
-      return learn(rig, o, sampler, wpg::NoBaseline{});
-    return learn(rig, o, sampler, wpg::MovingAverageBaseline(parse_moving_average(o.baseline)));
+    if (const auto gamma = parse_baseline(o.baseline))
+      return learn(rig, o, sampler, wpg::MovingAverageBaseline(*gamma));
+    return learn(rig, o, sampler, wpg::NoBaseline{});
   };
   if (o.sampler == "shell")
     return with_baseline(wpg::ShellSampler<5>(o.radius * norm));
@@ -324,13 +398,13 @@ int learn_on(Rig& rig, const Options& o) {
 
 /// Checks the flags that CLI11 cannot, before any file is touched.
 void check(Options& o) {
-  if (o.baseline != "none" && o.baseline.rfind("moving-average", 0) != 0) {
-    throw UsageError("--baseline: expected none or moving-average[:GAMMA] (got '" + o.baseline +
-                     "')");
+  (void)parse_baseline(o.baseline);
+  (void)parse_init(o.init);
+  if (!o.plot_dir.empty() && (o.plot_dir + o.log).find('\n') != std::string::npos) {
+    throw UsageError(
+        "--plot: gnuplot reads its script line by line, so neither --plot nor --log "
+        "may contain a newline");
   }
-  if (o.baseline != "none")
-    parse_moving_average(o.baseline);
-  parse_init(o.init);
   if (o.checkpoint.empty())
     o.checkpoint = o.log + ".ckpt";
   if (o.resume) {
@@ -419,7 +493,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    fs::create_directories(fs::absolute(o.log).parent_path());
+    for (const auto& file : {o.log, o.checkpoint})  // before anything is written
+      fs::create_directories(fs::absolute(file).parent_path());
     if (o.rig == "mock") {
       wpg::MockPlate plate({.seed = o.seed});
       return learn_on(plate, o);

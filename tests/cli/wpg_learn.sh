@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# End-to-end checks of the wpg-learn executable: bad flags exit with 2 and clobber nothing, and a
-# run killed midway (SIGKILL) and resumed ends with the same log and checkpoint, byte for byte, as
-# a run that never stopped.
+# End-to-end checks of the wpg-learn executable: bad flags exit with 2 and clobber nothing; resume
+# refuses settings that differ in any digit; a huge --trials runs; a checkpoint's missing
+# directory is created; --plot paths with quotes and shell syntax are plotted and run nothing; and
+# a run killed midway (SIGKILL) and resumed ends with the same log and checkpoint, byte for byte,
+# as a run that never stopped.
 # Usage: wpg_learn.sh PATH/TO/wpg-learn
 set -u
 learn="$1"
@@ -24,16 +26,63 @@ expect_usage_error "--radius" --radius -1 --log "$dir/x.csv"
 expect_usage_error "--sampler" --sampler uniform --log "$dir/x.csv"
 expect_usage_error "moving-average:GAMMA" --baseline moving-average:7 --log "$dir/x.csv"
 expect_usage_error "expected none or moving-average" --baseline median --log "$dir/x.csv"
+expect_usage_error "expected none or moving-average" --baseline moving-average@0.5 --log "$dir/x.csv"
+expect_usage_error "moving-average:GAMMA" --baseline moving-average: --log "$dir/x.csv"
 expect_usage_error "five numbers" --init 1,2,3 --log "$dir/x.csv"
+expect_usage_error "five numbers" --init 1,2,3,4,5, --log "$dir/x.csv"
+expect_usage_error "is not a number" --init 1,2,,4,5 --log "$dir/x.csv"
 expect_usage_error "not all zero" --init 0,0,0,0,0 --log "$dir/x.csv"
 expect_usage_error "The following argument was not expected" --no-such-flag
 expect_usage_error "no checkpoint" --resume --log "$dir/none.csv"
 expect_usage_error "expected mock, tcp://HOST:PORT" --rig tcp:/missing-slash --log "$dir/x.csv"
+expect_usage_error "newline" --plot "$dir/a
+b" --log "$dir/x.csv"
 [ ! -e "$dir/x.csv" ] || fail "a rejected invocation created its log"
 
 echo "precious" >"$dir/keep.csv"
 expect_usage_error "exists; pass --resume" --log "$dir/keep.csv"
 [ "$(cat "$dir/keep.csv")" = "precious" ] || fail "an existing log was clobbered"
+
+# Resume refuses different settings, however small the difference (the fingerprint is exact),
+# and leaves the log as it was.
+"$learn" --quiet --trials 3 --log "$dir/fp.csv" || fail "the fingerprint run failed"
+cp "$dir/fp.csv" "$dir/fp.before"
+for change in "--radius 0.1000004" "--learning-rate 0.1500001" "--amplitude 0.03000001"; do
+  # shellcheck disable=SC2086 # $change is a flag and its value
+  out=$("$learn" --quiet --trials 5 --log "$dir/fp.csv" --resume $change 2>&1)
+  code=$?
+  [ "$code" -ne 0 ] || fail "a resume with $change was accepted"
+  grep -qF "configured as" <<<"$out" || fail "a resume with $change did not say why: $out"
+done
+cmp -s "$dir/fp.csv" "$dir/fp.before" || fail "a refused resume changed the log"
+
+# A huge --trials is a long run, not an allocation failure: it is still running after 2 s.
+timeout 2 "$learn" --quiet --trials 1000000000000 --log "$dir/long.csv" >/dev/null 2>&1
+code=$?
+[ "$code" -eq 124 ] || fail "--trials 1000000000000 exited with $code instead of running"
+
+# A checkpoint in a directory that does not exist yet: the directory is created, and the run
+# can be resumed.
+"$learn" --quiet --trials 3 --log "$dir/ck.csv" --checkpoint "$dir/new/sub/ck.ckpt" ||
+  fail "a run with --checkpoint in a new directory failed"
+[ -f "$dir/new/sub/ck.ckpt" ] || fail "the checkpoint in a new directory was not written"
+"$learn" --quiet --trials 5 --log "$dir/ck.csv" --checkpoint "$dir/new/sub/ck.ckpt" --resume ||
+  fail "resuming from a checkpoint in a new directory failed"
+[ $(($(wc -l <"$dir/ck.csv") - 1)) -eq 5 ] || fail "the resumed run did not reach 5 trials"
+
+# --plot and --log paths with a quote, $, $( ) and backquotes: the PNGs appear and nothing runs.
+if command -v gnuplot >/dev/null; then
+  plotdir="$dir/it's \$HOME \$(touch $dir/injected1) \`touch $dir/injected2\`"
+  "$learn" --quiet --trials 20 --log "$plotdir/log's.csv" --plot "$plotdir" ||
+    fail "the run with an awkward --plot directory failed"
+  for png in learning_curve.png waveforms.png; do
+    [ -s "$plotdir/$png" ] || fail "--plot did not write $png into '$plotdir'"
+  done
+  [ ! -e "$dir/injected1" ] && [ ! -e "$dir/injected2" ] ||
+    fail "a command in the --plot path was run"
+else
+  echo "note: gnuplot is not installed; the --plot check is skipped"
+fi
 
 # Resume after SIGKILL. Episodic trials make the run long enough to be killed midway.
 args=(--quiet --trials 60 --periods-per-trial 3 --settle-periods 2 --seed 7)
