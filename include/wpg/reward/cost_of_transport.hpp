@@ -50,8 +50,9 @@ struct CostOfTransportParams {
   int settling_periods = 0;
   /// Removal of the static force.
   TareMode tare = TareMode::MeanOverPeriods;
-  /// Energies at or below this [J] count as "no energy": reward 0 and status NoEnergy. The
-  /// plate's strokes use about 0.1 J; 1e-9 J is far below any measurable stroke.
+  /// Energies at or below this [J] count as "no energy": reward 0 and status NoEnergy. A flap
+  /// on MockPlate uses 0.59 J (the optimum) to 3.3 J (the square) at 3 cm and 1 s
+  /// (docs/mock-plate.md); 1e-9 J is far below any measurable stroke.
   double energy_floor_j = 1e-9;
 
   /// Throws InvalidArgument naming the first bad field.
