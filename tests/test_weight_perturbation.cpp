@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/invalid_argument.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -248,6 +249,80 @@ TEST(WeightPerturbation, NonFiniteValueIsRejectedAndStateStaysUnchanged) {
   EXPECT_EQ(wp.ask(rng), candidate);  // still pending: the trial can be re-evaluated
   wp.tell(1.0);
   EXPECT_EQ(wp.updates(), 2u);
+}
+
+// The state text with the line of field `key` replaced by `line`.
+std::string with_line(const std::string& text, const std::string& key, const std::string& line) {
+  const auto start = text.find("\n" + key + " ") + 1;
+  const auto end = text.find('\n', start);
+  return text.substr(0, start) + line + text.substr(end);
+}
+
+TEST(WeightPerturbation, LoadRejectsAStateThatIsWellFormedButImpossible) {
+  using Bounded = wpg::ShellWeightPerturbation<kN>;
+  Bounded wp(V::Constant(1.0), wpg::ShellSampler<kN>(0.1), {.upper_bound = V::Constant(2.0)});
+  wpg::Rng rng(12);
+  wp.tell(wp.ask(rng).sum());
+  (void)wp.ask(rng);
+  const std::string good = saved(wp);
+  const std::string impossible[] = {
+      // the moving average never asks for J(w), so it cannot be waiting for it or have it done
+      with_line(good, "pending", "pending 1"),
+      with_line(good, "center_done", "center_done 1"),
+      with_line(good, "last_step", "last_step 5 0 nan 0 0 0"),
+      with_line(good, "last_baseline", "last_baseline inf"),
+      with_line(good, "w", "w 5 1 1 3 1 1"),  // beyond upper_bound = 2
+  };
+  for (const std::string& text : impossible) {
+    std::istringstream is(text);
+    EXPECT_THROW(wp.load(is), wpg::FormatError) << text;
+    EXPECT_EQ(saved(wp), good);
+  }
+  std::istringstream is(good);
+  EXPECT_NO_THROW(wp.load(is));
+
+  using Mirrored = wpg::WeightPerturbation<wpg::Antithetic<wpg::ShellSampler<kN>>>;
+  Mirrored pairs(V::Constant(1.0), wpg::Antithetic(wpg::ShellSampler<kN>(0.1)));
+  (void)pairs.ask(rng);
+  std::istringstream nan_mirror(
+      with_line(saved(pairs), "antithetic.last", "antithetic.last 5 0 0 nan 0 0"));
+  EXPECT_THROW(pairs.load(nan_mirror), wpg::FormatError);
+}
+
+TEST(WeightPerturbation, AHugeFiniteValueStillGivesAFiniteUpdate) {
+  // With J - b = 1e308 the squared norms overflow, but the cap and the normalisation must hold.
+  wpg::Rng rng(13);
+  const auto huge_update = [&](wpg::WeightPerturbationParams<kN> params) {
+    wpg::ShellWeightPerturbation<kN> wp(V::Constant(1.0), wpg::ShellSampler<kN>(0.1), params);
+    wp.tell(wp.ask(rng).sum());  // the moving-average baseline is now about 5
+    (void)wp.ask(rng);
+    wp.tell(1e308);
+    return wp;
+  };
+  const auto capped = huge_update({.max_step_norm = 1.0});
+  EXPECT_NEAR(capped.last_step().norm(), 1.0, 1e-12);
+  EXPECT_TRUE(capped.parameters().allFinite());
+  EXPECT_LT(capped.last_step().dot(capped.perturbation()), 0.0);  // minimising: along -z
+
+  const auto sphere = huge_update({.fixed_norm = 1.0});
+  EXPECT_TRUE(sphere.parameters().allFinite());
+  EXPECT_NEAR(sphere.parameters().norm(), 1.0, 1e-12);
+  // w is swamped by the step, so it ends on the sphere along -z
+  EXPECT_NEAR(sphere.parameters().dot(-sphere.perturbation().normalized()), 1.0, 1e-9);
+}
+
+TEST(WeightPerturbation, AnUpdateThatWouldOverflowIsRejectedAndChangesNothing) {
+  wpg::ShellWeightPerturbation<kN> wp(V::Constant(1.0), wpg::ShellSampler<kN>(0.1),
+                                      {.learning_rate = 1e300});
+  wpg::Rng rng(14);
+  wp.tell(wp.ask(rng).sum());  // sets the moving-average baseline near 5
+  const V candidate = wp.ask(rng);
+  const std::string before = saved(wp);
+  const std::string message = wpg::testing::invalid_argument_message([&] { wp.tell(1e300); });
+  EXPECT_NE(message.find("not finite with learning_rate 1e+300"), std::string::npos) << message;
+  EXPECT_NE(message.find("still pending"), std::string::npos) << message;
+  EXPECT_EQ(saved(wp), before);
+  EXPECT_EQ(wp.ask(rng), candidate);
 }
 
 TEST(WeightPerturbation, RejectsBadParameters) {

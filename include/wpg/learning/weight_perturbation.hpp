@@ -121,12 +121,8 @@ class WeightPerturbation {
         detail::fail(kWho, "w0 norm", "> 0 when fixed_norm is set", 0.0);
       m_w *= m_params.fixed_norm / m_w.norm();
     }
-    for (Index i = 0; i < m_w.size(); ++i) {
-      if ((m_params.lower_bound && m_w(i) < (*m_params.lower_bound)(i)) ||
-          (m_params.upper_bound && m_w(i) > (*m_params.upper_bound)(i))) {
-        detail::fail(kWho, "w0[" + std::to_string(i) + "]", "within the bounds", m_w(i));
-      }
-    }
+    if (const Index i = first_out_of_bounds(m_w); i >= 0)
+      detail::fail(kWho, "w0[" + std::to_string(i) + "]", "within the bounds", m_w(i));
     m_z.setZero(m_w.size());
     m_candidate = m_w;
     m_step.setZero(m_w.size());
@@ -151,35 +147,49 @@ class WeightPerturbation {
   }
 
   /// Reports the measured value J of the pending candidate and applies the update.
-  /// Throws InvalidArgument for a non-finite value and LogicError without a pending ask(); in both
-  /// cases nothing changes and the candidate stays pending.
+  /// Throws InvalidArgument for a non-finite value, or one so large that the updated w would not
+  /// be finite (or, with `fixed_norm`, not normalisable), and LogicError without a pending ask();
+  /// in all these cases nothing changes and the candidate stays pending.
   void tell(double value) {
+    constexpr const char* kPending =
+        "; the candidate is still pending, so re-evaluate it or discard the trial";
     if (m_pending == Pending::None) {
       throw LogicError("WeightPerturbation::tell: no pending candidate; call ask() first");
     }
     if (!std::isfinite(value)) {
-      throw InvalidArgument(
-          "WeightPerturbation::tell: value must be finite (got " + detail::to_text(value) +
-          "); the candidate is still pending, so re-evaluate it or discard the trial");
+      throw InvalidArgument("WeightPerturbation::tell: value must be finite (got " +
+                            detail::to_text(value) + ")" + kPending);
     }
-    ++m_trials;
     if constexpr (B::evaluates_center) {
       if (m_pending == Pending::Center) {
+        ++m_trials;
         m_baseline.observe_center(value);
         m_center_done = true;
         m_pending = Pending::None;
         return;
       }
-      m_center_done = false;
     }
-    m_last_baseline = m_baseline.value().value_or(value);
+    const double baseline = m_baseline.value().value_or(value);
     const double sign = m_params.goal == Goal::Minimize ? -1.0 : 1.0;
-    m_step = (sign * m_params.learning_rate * (value - m_last_baseline)) * m_z;  // paper eq. (2)
-    const double step_norm = m_step.norm();
+    double scale = sign * m_params.learning_rate * (value - baseline);  // paper eq. (2): scale z
+    const double step_norm = std::abs(scale) * m_z.stableNorm();
     if (step_norm > m_params.max_step_norm)
-      m_step *= m_params.max_step_norm / step_norm;
-    m_w += m_step;
-    project();
+      scale *= m_params.max_step_norm / step_norm;
+    // The updated w goes into m_candidate (unused until the next ask()) so that a failure below
+    // leaves every observable field as it was, without allocating.
+    m_candidate = m_w + scale * m_z;
+    if (!std::isfinite(step_norm) || !project(m_candidate)) {
+      m_candidate = m_w + m_z;
+      throw InvalidArgument("WeightPerturbation::tell: value " + detail::to_text(value) +
+                            " gives an update that is not finite with learning_rate " +
+                            detail::to_text(m_params.learning_rate) +
+                            "; scale J or the learning rate down, or set max_step_norm" + kPending);
+    }
+    ++m_trials;
+    m_center_done = false;
+    m_last_baseline = baseline;
+    m_step = scale * m_z;
+    m_w = m_candidate;
     m_baseline.observe(value);
     ++m_updates;
     m_pending = Pending::None;
@@ -240,9 +250,14 @@ class WeightPerturbation {
     next.m_updates = detail::read_count_field(is, "updates");
     next.m_sampler.load(is);
     next.m_baseline.load(is);
+    // A baseline that never measures J(w) cannot be waiting for it or have it done.
+    const bool center_fits =
+        B::evaluates_center ||
+        (pending != static_cast<std::uint64_t>(Pending::Center) && center_done == 0);
     if (next.m_w.size() != m_w.size() || next.m_z.size() != m_w.size() ||
-        next.m_step.size() != m_w.size() || pending > 2 || center_done > 1 ||
-        !next.m_w.allFinite() || !next.m_z.allFinite()) {
+        next.m_step.size() != m_w.size() || pending > 2 || center_done > 1 || !center_fits ||
+        !next.m_w.allFinite() || !next.m_z.allFinite() || !next.m_step.allFinite() ||
+        !std::isfinite(next.m_last_baseline) || first_out_of_bounds(next.m_w) >= 0) {
       throw FormatError("state: wpg.weight_perturbation holds values that do not fit this object");
     }
     next.m_pending = static_cast<Pending>(pending);
@@ -253,16 +268,35 @@ class WeightPerturbation {
   }
 
  private:
-  void project() {
+  /// The first index where `w` lies outside the box bounds, or -1.
+  Index first_out_of_bounds(const VectorType& w) const {
+    for (Index i = 0; i < w.size(); ++i) {
+      if ((m_params.lower_bound && w(i) < (*m_params.lower_bound)(i)) ||
+          (m_params.upper_bound && w(i) > (*m_params.upper_bound)(i))) {
+        return i;
+      }
+    }
+    return -1;
+  }
+
+  /// Projects `w` onto the constraints (`fixed_norm`, then the bounds). False, with `w`
+  /// unspecified, when it cannot: `w` is not finite, or zero under `fixed_norm`.
+  bool project(VectorType& w) const {
+    if (!w.allFinite())
+      return false;
     if (m_params.fixed_norm > 0.0) {
-      const double norm = m_w.norm();
-      if (norm > 0.0)
-        m_w *= m_params.fixed_norm / norm;
+      double norm = w.norm();
+      if (std::isinf(norm))
+        norm = w.stableNorm();  // |w| beyond ~1e154 overflows the sum of squares
+      if (!(norm > 0.0))
+        return false;
+      w *= m_params.fixed_norm / norm;
     }
     if (m_params.lower_bound)
-      m_w = m_w.cwiseMax(*m_params.lower_bound);
+      w = w.cwiseMax(*m_params.lower_bound);
     if (m_params.upper_bound)
-      m_w = m_w.cwiseMin(*m_params.upper_bound);
+      w = w.cwiseMin(*m_params.upper_bound);
+    return true;
   }
 
   S m_sampler;

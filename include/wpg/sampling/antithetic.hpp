@@ -17,6 +17,12 @@ namespace wpg {
 /// Yields z drawn from `S`, then -z, then a fresh z, and so on. Odd moments of every pair cancel
 /// exactly, which removes the J(w) term of the WP update in pairs. The remembered z is state, and
 /// save()/load() carry it so that a resumed run continues mid-pair.
+///
+/// The pairing is by draw, not by evaluation: a trial whose candidate is discarded
+/// (WeightPerturbation::discard(): a rejected stroke, a rig fault) has still used its draw, so
+/// the next evaluated update may be the mirror of one that never happened. Every draw is still
+/// distributed as S, so the mean update is unchanged; only the exact cancellation of that pair is
+/// lost.
 template <Sampler S>
 class Antithetic {
  public:
@@ -61,7 +67,7 @@ class Antithetic {
     const auto pending = detail::read_count_field(is, "antithetic.mirror_pending");
     Vector<Dim> last;
     detail::read_vector(is, "antithetic.last", last);
-    if (pending > 1 || last.size() != dim()) {
+    if (pending > 1 || last.size() != dim() || !last.allFinite()) {
       throw FormatError("state: antithetic sampler state does not match this sampler");
     }
     m_inner = std::move(inner);
