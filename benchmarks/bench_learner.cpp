@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using Parameters = wpg::SymmetricStroke::Parameters;
 using Optimizer = wpg::ShellWeightPerturbation<5>;
 
-/// One one-flap record of the optimum stroke on MockPlate (after 10 settling periods).
+/// One one-flap record of the triangle preset on MockPlate (after 10 settling periods).
 const wpg::StrokeRecord& recorded_flap() {
   static const wpg::StrokeRecord record = [] {
     wpg::MockPlate plate({.seed = 1});

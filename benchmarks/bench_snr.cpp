@@ -1,10 +1,13 @@
 // Throughput of wpg::snr::monte_carlo (samples/s) for N = 2 and 5, shell and Gaussian, 1 and 2
-// threads, against two estimates of the machine's limit for the same per-sample work:
+// threads, against three estimates of the machine's limit for the same per-sample work:
 //  - BM_Limit_RngWords: only the xoshiro256++ words one sample consumes (N + 1), no arithmetic;
 //  - BM_Limit_Fused: the N + 1 ziggurat normals and the estimator's arithmetic for one sample,
-//    hand-fused in one loop with the direction and the cost inlined (no sampler, no callable).
+//    hand-fused in one loop with the direction and the cost inlined (no sampler, no callable);
+//  - BM_Limit_SimdNormals (Limit/simd_normals): the fastest exact normals built here, SIMD
+//    xoshiro256++ lanes and the ziggurat's common path; N + 1 of them per sample bound any
+//    estimator that draws its samples.
 // benchmarks/snr_reference.py times a vectorised numpy implementation of the same estimator;
-// benchmarks/run_snr_bench.py runs both and prints the ratios (docs/performance.md).
+// benchmarks/run_snr_bench.sh runs both and prints the ratios (docs/performance.md).
 #include <array>
 #include <cmath>
 #include <cstdint>

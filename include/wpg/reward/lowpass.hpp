@@ -27,9 +27,12 @@ struct ZeroPhaseLowPassParams {
   /// Sampling rate f_s [Hz] of the signals the filter is applied to (uniform sampling).
   double sample_rate_hz = 1000.0;
   /// Length of the odd extension added at each end before filtering. A negative value selects
-  /// ceil(6 f_s / f_c), six periods of the cutoff, long enough for the start-up transient to
-  /// decay below 1e-6 of the signal (scipy's default, 3 (N + 1), is far shorter and lets a slope
-  /// at the ends ring). The length used is always capped at n - 1 for an n-sample signal.
+  /// ceil(6 f_s / f_c), six periods of the cutoff. Over it the start-up transient decays with the
+  /// slowest pole, by about exp(-12 pi sin(pi / 2N)): below 1e-6 of its initial size for
+  /// order N <= 4 (5.6e-7 at N = 4), but only to 8.9e-6 at N = 5 and 6.5e-4 at N = 8 (the
+  /// digital poles at f_c = 20 Hz, f_s = 1 kHz); higher orders need a longer pad for the same
+  /// accuracy. scipy's default, 3 (N + 1), is far shorter and lets a slope at the ends ring.
+  /// The length used is always capped at n - 1 for an n-sample signal.
   int pad_samples = -1;
 
   /// Throws InvalidArgument naming the first bad field.
