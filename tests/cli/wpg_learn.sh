@@ -90,7 +90,7 @@ args=(--quiet --trials 60 --periods-per-trial 3 --settle-periods 2 --seed 7)
 "$learn" "${args[@]}" --log "$dir/killed.csv" &
 pid=$!
 for _ in $(seq 1 400); do  # wait until it is part-way through, then kill it hard
-  rows=$(($(wc -l <"$dir/killed.csv" 2>/dev/null || echo 0) - 1))
+  rows=$(($(wc -l 2>/dev/null <"$dir/killed.csv" || echo 0) - 1))
   [ "$rows" -ge 10 ] && break
   sleep 0.01
 done
