@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "support/allocation_counter.hpp"
+#include "support/invalid_argument.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/rig/plate_driver.hpp>
 #include <wpg/rig/rig_emulator.hpp>
@@ -29,6 +31,7 @@ using Clock = std::chrono::steady_clock;
 using wpg::PlateDriver;
 using wpg::RigEmulatorParams;
 using wpg::RigFaultCode;
+using wpg::testing::expect_invalid_argument;
 using wpg::testing::read;
 using wpg::testing::TempDir;
 
@@ -346,15 +349,22 @@ TEST(PlateDriverFaults, ADisconnectMidTrialIsNonRecoverableAndRepeats) {
   EXPECT_TRUE(run_trials(again, 1, record)[0].status.ok());
 }
 
-TEST(PlateDriverFaults, AStalledRigIsARecoverableTimeout) {
+TEST(PlateDriverFaults, AStalledRigIsARecoverableTimeoutUntilTheHostReconnects) {
   TcpEmulator emu(faulty({.stall_after = 10}));
-  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
   wpg::StrokeRecord record;
-  const auto o = run_trials(driver, 1, record)[0];
-  ASSERT_FALSE(o.status.ok());
-  EXPECT_EQ(o.status.fault().code, RigFaultCode::timeout);
-  EXPECT_TRUE(o.status.fault().recoverable);
-  EXPECT_LT(o.seconds, kBound_s);
+  {
+    PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+    const auto o = run_trials(driver, 1, record)[0];
+    ASSERT_FALSE(o.status.ok());
+    EXPECT_EQ(o.status.fault().code, RigFaultCode::timeout);
+    EXPECT_TRUE(o.status.fault().recoverable);
+    EXPECT_LT(o.seconds, kBound_s);
+  }
+  // The stall lasted until that host disconnected: the next connection is served, and its run
+  // clears the communication fault the dropped run left latched.
+  PlateDriver again = PlateDriver::open(emu.address(), kFast);
+  const auto next = run_trials(again, 1, record)[0];
+  EXPECT_TRUE(next.status.ok()) << next.status.fault().detail;
 }
 
 TEST(PlateDriverFaults, AnInjectedHardwareFaultIsLatchedUntilAPersonActs) {
@@ -423,6 +433,64 @@ TEST(PlateDriver, ARunAllocatesNothingOnTheHostOnceTheRecordHasItsSize) {
   const long allocations = wpg::testing::allocation_count() - before;
   EXPECT_TRUE(ok);
   EXPECT_EQ(allocations, 0);
+}
+
+TEST(PlateDriver, ALongRunIsNotAWatchdogFaultWhileTheRigSimulatesIt) {
+  // The emulator simulates a whole run before it streams it: 60 periods of 10 s take far longer
+  // than the 40 ms watchdog, and meanwhile it reads none of the host's heartbeats. That time is
+  // the rig's, not the host's silence. (Settling periods: simulated, not streamed.)
+  TcpEmulator emu;
+  wpg::PlateDriverParams params = kFast;
+  params.reply_timeout_ms = 1000;  // the Ack of the Start comes once the simulation is done
+  params.retries = 1;
+  PlateDriver driver = PlateDriver::open(emu.address(), params);
+  wpg::MockPlate reference({.seed = kSeed});
+  const auto z = sine(driver.info(), 0.02, 10.0);
+  const wpg::RunRequest request{.period_s = 10.0, .periods = 1, .settling_periods = 59};
+  wpg::StrokeRecord record, expected;
+  const wpg::RigStatus status = driver.run(z, request, record);
+  ASSERT_TRUE(status.ok()) << status.fault().detail;
+  ASSERT_TRUE(reference.run(z, request, expected).ok());
+  expect_same_record(record, expected);
+}
+
+TEST(PlateDriver, RefusesABadRequestLocallyBeforeSendingOrAllocatingAnything) {
+  TcpEmulator emu;
+  // No heartbeat is due while the bad requests are refused: every frame sent would be an upload.
+  PlateDriver driver =
+      PlateDriver::open(emu.address(), {.heartbeat_period_ms = 10000, .watchdog_ms = 20000});
+  wpg::MockPlate reference({.seed = kSeed});
+  const auto z = sine(driver.info(), 0.02, 0.5);
+  wpg::StrokeRecord record, expected;
+  ASSERT_TRUE(driver.run(z, {.period_s = 0.5}, record).ok());
+  ASSERT_TRUE(reference.run(z, {.period_s = 0.5}, expected).ok());
+  const std::uint64_t sent = driver.stats().frames_sent;
+  // 2e9 periods: the limit's InvalidArgument, not an allocation of 2e9 x 500 samples.
+  expect_invalid_argument(
+      [&] { (void)driver.run(z, {.period_s = 0.5, .periods = 2000000000}, record); },
+      "request.periods + request.settling_periods must be <= limits.max_periods = 10000");
+  expect_invalid_argument(
+      [&] {
+        (void)driver.run(z, {.period_s = 0.5, .periods = 9000, .settling_periods = 1001}, record);
+      },
+      "limits.max_periods");
+  auto nan = z;
+  nan[3] = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid_argument([&] { (void)driver.run(nan, {.period_s = 0.5}, record); },
+                          "setpoints[3] must be finite");
+  expect_invalid_argument([&] { (void)driver.run(z, {.period_s = 0.25}, record); },
+                          "setpoints length");
+  // A cosine starts at +A, out of one sample's reach of the held heave (0 after a sine).
+  std::vector<double> cosine;
+  wpg::sample_trajectory([](double t) { return 0.02 * std::cos(2.0 * std::numbers::pi * t / 0.5); },
+                         0.5, driver.info(), cosine);
+  expect_invalid_argument([&] { (void)driver.run(cosine, {.period_s = 0.5}, record); }, "held z");
+  EXPECT_EQ(driver.stats().frames_sent, sent);
+  EXPECT_EQ(record.size(), 500);  // not resized
+  // Nothing reached the rig: the next run matches a plate that never saw the bad ones.
+  ASSERT_TRUE(driver.run(z, {.period_s = 0.5}, record).ok());
+  ASSERT_TRUE(reference.run(z, {.period_s = 0.5}, expected).ok());
+  expect_same_record(record, expected);
 }
 
 // ----- the rig side, seen through a bare protocol client -----
@@ -590,19 +658,26 @@ TEST(TcpListener, BindsLoopbackByDefault) {
   }
 }
 
-TEST(PlateDriver, RefusesARigOfAnotherProtocolVersion) {
-  wpg::TcpListener listener;
-  std::thread rig([&] {  // a rig that answers Hello with version 2
+/// A rig on its own thread that answers the first Hello on `listener` with `reply` (its nonce
+/// echoed), then hangs up.
+std::thread answer_hello(wpg::TcpListener& listener, wpg::protocol::HelloReply reply) {
+  return std::thread([&listener, reply]() mutable {
     wpg::detail::RigLink link(listener.accept(Clock::now() + std::chrono::seconds(2)));
     wpg::protocol::Frame f;
     const auto deadline = Clock::now() + std::chrono::seconds(2);
     while (link.receive(f, deadline) == wpg::IoStatus::ok) {
       if (const auto* hello = std::get_if<wpg::protocol::Hello>(&f.message)) {
-        link.send(wpg::protocol::HelloReply{.version = 2, .nonce = hello->nonce}, 1, deadline);
+        reply.nonce = hello->nonce;
+        link.send(reply, 1, deadline);
         break;
       }
     }
   });
+}
+
+TEST(PlateDriver, RefusesARigOfAnotherProtocolVersion) {
+  wpg::TcpListener listener;
+  std::thread rig = answer_hello(listener, {.version = 2});
   try {
     (void)PlateDriver::open(listener.address());
     ADD_FAILURE() << "accepted version 2";
@@ -612,6 +687,47 @@ TEST(PlateDriver, RefusesARigOfAnotherProtocolVersion) {
         << e.what();
   }
   rig.join();
+}
+
+TEST(RigInfo, ValidateNamesTheFirstBadField) {
+  EXPECT_NO_THROW(wpg::RigInfo{}.validate());
+  expect_invalid_argument([] { wpg::RigInfo{.sample_rate_hz = 0.0}.validate(); },
+                          "RigInfo: sample_rate_hz must be finite and > 0 (got 0)");
+  expect_invalid_argument([] { wpg::RigInfo{.plate_mass_kg = -0.5}.validate(); },
+                          "RigInfo: plate_mass_kg must be finite and > 0 (got -0.5)");
+  expect_invalid_argument(
+      [] { wpg::RigInfo{.lever_radius_m = std::numeric_limits<double>::infinity()}.validate(); },
+      "RigInfo: lever_radius_m must be finite and > 0");
+  expect_invalid_argument([] { wpg::RigInfo{.limits = {.max_periods = 0}}.validate(); },
+                          "RigLimits: max_periods must be >= 1 (got 0)");
+}
+
+TEST(PlateDriver, RefusesARigThatReportsInvalidInformation) {
+  struct Case {
+    wpg::protocol::HelloReply reply;
+    const char* field;
+  };
+  const Case cases[] = {
+      {{.info = {.plate_mass_kg = 0.0}}, "RigInfo: plate_mass_kg must be finite and > 0 (got 0)"},
+      {{.info = {.lever_radius_m = std::numeric_limits<double>::quiet_NaN()}}, "lever_radius_m"},
+      {{.info = {.sample_rate_hz = -1000.0}}, "sample_rate_hz"},
+      {{.info = {.limits = {.min_period_s = 2.0, .max_period_s = 1.0}}}, "max_period_s"},
+      {{.max_trajectory_samples = 0}, "HelloReply: max_trajectory_samples must be >= 1 (got 0)"},
+  };
+  for (const Case& c : cases) {
+    wpg::TcpListener listener;
+    std::thread rig = answer_hello(listener, c.reply);
+    try {
+      (void)PlateDriver::open(listener.address());
+      ADD_FAILURE() << "accepted a rig reporting " << c.field;
+    } catch (const wpg::IoError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("rig at tcp://127.0.0.1:"), std::string::npos) << what;
+      EXPECT_NE(what.find("reported invalid information"), std::string::npos) << what;
+      EXPECT_NE(what.find(c.field), std::string::npos) << what;
+    }
+    rig.join();
+  }
 }
 
 TEST(PlateDriver, ASilentPeerFailsTheHandshakeWithinItsTimeout) {

@@ -43,7 +43,8 @@ struct RigEmulatorParams {
   /// line, reset instead: ignore everything until a new Hello (the host then times out).
   std::uint64_t disconnect_after = 0;
   /// Stop answering once, after sending this many frames in total, until the host disconnects
-  /// (0: never).
+  /// (0: never); the next connection is served normally. On a serial line, where a disconnect
+  /// cannot be seen, the stall lasts until serve() is told to stop.
   std::uint64_t stall_after = 0;
   /// Latch a non-recoverable hardware fault once, after sending this many frames (0: never).
   std::uint64_t fault_after = 0;
@@ -112,6 +113,7 @@ class RigEmulator {
       m_open = false;  // nobody to tell
       latch({RigFaultCode::communication, true, "rig: the link closed mid-run; motion stopped"});
     }
+    m_stalled = false;  // an injected stall lasts until the host disconnects
     m_link = nullptr;
   }
 
@@ -333,6 +335,9 @@ class RigEmulator {
     }
     m_run_seq = f.seq;
     const RigStatus status = m_plate.run(setpoints, request, m_record);
+    // The emulator simulated the whole run just now, without reading the link: the time that took
+    // is the rig's, not the host's silence, so it must not count against the watchdog.
+    m_last_host = Clock::now();
     if (!status.ok()) {
       m_record.resize(0);
       m_held_z_m = 0.0;  // MockPlate parks after a fault
