@@ -67,8 +67,10 @@ struct PlateDriverStats {
 /// Drives a plate controller that speaks the rig protocol. Models RigInterface:
 /// - run() uploads the one-period trajectory in chunks with a CRC-32 over the whole, starts
 ///   settling + recorded periods, and collects the sample batches into the record;
-/// - the rig checks the trajectory against its limits: its refusal throws InvalidArgument with
-///   the rig's message, before anything moves;
+/// - run() checks the trajectory as the rig will (check_trajectory() on info() and the held heave
+///   of the rig's last snapshot) and throws InvalidArgument before it uploads anything; should
+///   the rig refuse it for its limits all the same, that throws InvalidArgument with the rig's
+///   message, before anything moves;
 /// - every failure comes back as a RigFault: a lost link is non-recoverable (reconnect, then
 ///   `wpg-learn --resume`), timeouts, lost samples, bad samples and the rig's own recoverable
 ///   faults are recoverable. A recoverable fault latched on the rig is cleared by the next run(),
@@ -77,7 +79,8 @@ struct PlateDriverStats {
 class PlateDriver {
  public:
   /// Handshakes over `transport`. Throws IoError if the rig does not answer within
-  /// connect_timeout_ms or speaks another protocol version.
+  /// connect_timeout_ms, speaks another protocol version, or reports invalid information (a
+  /// RigInfo that fails RigInfo::validate(), or a max_trajectory_samples of 0).
   explicit PlateDriver(Transport transport, PlateDriverParams params = {})
       : m_params((params.validate(), params)), m_link(std::move(transport)) {
     handshake();
@@ -102,19 +105,21 @@ class PlateDriver {
     return s;
   }
 
-  /// See RigInterface. Throws InvalidArgument if the trajectory has more setpoints than the rig
-  /// accepts, or if the rig refuses it for its limits.
+  /// See RigInterface. Throws InvalidArgument, before anything is allocated or uploaded, if
+  /// check_trajectory() refuses the request against the rig's info() and the held heave of its
+  /// last snapshot, or if the trajectory has more setpoints than the rig accepts; and with the
+  /// rig's message if the rig refuses it for its limits all the same.
   RigStatus run(std::span<const double> setpoints, const RunRequest& request,
                 StrokeRecord& record) {
     using namespace protocol;
     if (m_lost)
       return *m_lost;
+    drain();  // the rig's latest snapshot: where it holds the heave now
+    check_trajectory(m_info, setpoints, request, m_held_z_m);
     const std::size_t n = setpoints.size();
-    if (n < 1 || n > m_max_samples)
+    if (n > m_max_samples)
       detail::fail("PlateDriver::run", "setpoints length",
-                   "in [1, " + std::to_string(m_max_samples) + "] (the rig's largest trajectory)",
-                   n);
-    drain();
+                   "<= " + std::to_string(m_max_samples) + " (the rig's largest trajectory)", n);
     const TrajectoryBegin begin{request.period_s, static_cast<std::uint32_t>(n),
                                 crc32_of(setpoints)};
     Reply reply = command(begin);
@@ -133,7 +138,7 @@ class PlateDriver {
                   chunk.setpoints_m.begin());
       reply = command(chunk);
     }
-    const auto recorded = static_cast<Index>(n) * std::max(request.periods, 0);
+    const auto recorded = static_cast<Index>(n) * request.periods;
     record.resize(recorded);  // before the start: nothing allocates while the plate moves
     record.sample_rate_hz = m_info.sample_rate_hz;
     record.period_s = request.period_s;
@@ -198,14 +203,17 @@ class PlateDriver {
                         std::to_string(protocol::kVersion) + "; update one of them");
         }
         try {
-          reply->info.limits.validate();
-          detail::require_positive("rig info", "sample_rate_hz", reply->info.sample_rate_hz);
+          reply->info.validate();
+          if (reply->max_trajectory_samples < 1)
+            detail::fail("HelloReply", "max_trajectory_samples", ">= 1",
+                         reply->max_trajectory_samples);
         } catch (const InvalidArgument& e) {
           throw IoError("rig at " + m_link.transport().name() +
                         " reported invalid information: " + e.what());
         }
         m_info = reply->info;
         m_max_samples = reply->max_trajectory_samples;
+        m_held_z_m = reply->snapshot.held_z_m;
         m_rig_seq = frame.seq;
         return;
       }
@@ -241,6 +249,12 @@ class PlateDriver {
       }
       m_stats.lost_frames += frame.seq - m_rig_seq - 1;
       m_rig_seq = frame.seq;
+      std::visit(
+          [this](const auto& m) {
+            if constexpr (requires { m.snapshot.held_z_m; })
+              m_held_z_m = m.snapshot.held_z_m;
+          },
+          frame.message);
       return Got::frame;
     }
   }
@@ -402,6 +416,7 @@ class PlateDriver {
   detail::RigLink m_link;
   RigInfo m_info{};
   std::uint32_t m_max_samples = 0;
+  double m_held_z_m = 0.0;          // where the rig held the heave in its last snapshot
   std::uint32_t m_seq = 0;          // last host sequence number used
   std::uint32_t m_command_seq = 0;  // that of the last command
   std::uint32_t m_rig_seq = 0;      // last rig sequence number accepted

@@ -11,10 +11,10 @@
 ///   construction (a simulated rig takes a seed in its parameters; real hardware has none), so
 ///   the concept itself has no seed.
 ///
-/// Two kinds of failure are kept apart (DESIGN.md, "two tiers of checks"): a trajectory that
-/// breaks the rig's limits is bad input and throws InvalidArgument before anything moves; a fault
-/// during a run (a timeout, a tracking error, an emergency stop) is an expected outcome and comes
-/// back as a RigStatus value.
+/// Two kinds of failure are kept apart (docs/guide.md, "Conventions", "Two tiers of checks"): a
+/// trajectory that breaks the rig's limits is bad input and throws InvalidArgument before anything
+/// moves; a fault during a run (a timeout, a tracking error, an emergency stop) is an expected
+/// outcome and comes back as a RigStatus value.
 #pragma once
 
 #include <cmath>
@@ -70,6 +70,15 @@ struct RigInfo {
   double lever_radius_m = 0.36;
   /// Heave limits of the actuator.
   RigLimits limits{};
+
+  /// Throws InvalidArgument naming the first bad field.
+  void validate() const {
+    constexpr const char* kWho = "RigInfo";
+    detail::require_positive(kWho, "sample_rate_hz", sample_rate_hz);
+    detail::require_positive(kWho, "plate_mass_kg", plate_mass_kg);
+    detail::require_positive(kWho, "lever_radius_m", lever_radius_m);
+    limits.validate();
+  }
 
   /// Number of setpoints in one period of `period_s`, or 0 if the period is not a whole number of
   /// samples (to 1e-9 relative) between 1 and 2^40.
