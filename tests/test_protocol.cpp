@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -276,6 +277,65 @@ TEST(Frame, MaximalMessagesFitTheBounds) {
   std::array<std::uint8_t, p::kMaxFrame> raw{};
   EXPECT_LE(p::write_frame(full, 1, raw), p::kMaxFrame);
   EXPECT_LE(p::kHeaderSize + 9 + 32 * p::kMaxBatchSamples + p::kCrcSize, p::kMaxFrame);
+}
+
+TEST(Frame, AMessageWithACountBeyondItsLimitIsNotEncoded) {
+  // The encoder refuses what the decoder would reject, instead of sending a frame whose count
+  // disagrees with its payload.
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  std::array<std::uint8_t, p::kMaxEncoded> wire{};
+  for (const int count : {0, 65, 255}) {
+    p::TrajectoryChunk chunk;
+    chunk.count = static_cast<std::uint8_t>(count);
+    EXPECT_EQ(p::write_frame(chunk, 1, raw), 0u) << count;
+    EXPECT_EQ(p::encode(chunk, 1, wire), 0u) << count;
+  }
+  for (const int count : {0, 31, 255}) {
+    p::SampleBatch batch;
+    batch.count = static_cast<std::uint8_t>(count);
+    EXPECT_EQ(p::write_frame(batch, 1, raw), 0u) << count;
+    EXPECT_EQ(p::encode(batch, 1, wire), 0u) << count;
+  }
+  // At the limits they encode, to exactly the size the layout gives, and parse back.
+  p::TrajectoryChunk chunk;
+  chunk.count = p::kMaxChunkSamples;
+  chunk.setpoints_m.back() = 0.25;
+  const std::size_t n = p::write_frame(chunk, 1, raw);
+  EXPECT_EQ(n, p::kHeaderSize + 5 + 8 * p::kMaxChunkSamples + p::kCrcSize);
+  p::Frame f;
+  ASSERT_EQ(p::parse_frame(std::span(raw).first(n), f), std::nullopt);
+  EXPECT_TRUE(f.message == p::Message{chunk});
+  p::SampleBatch batch;
+  batch.count = p::kMaxBatchSamples;
+  EXPECT_EQ(p::write_frame(batch, 1, raw),
+            p::kHeaderSize + 9 + 32 * p::kMaxBatchSamples + p::kCrcSize);
+}
+
+TEST(Frame, EqualityComparesNoMoreThanTheArraysHold) {
+  // Counts beyond the limits compare the arrays' entries only (ASan sees any read past them).
+  p::TrajectoryChunk a;
+  a.count = 200;
+  a.setpoints_m.fill(0.5);
+  p::TrajectoryChunk b = a;
+  EXPECT_TRUE(a == b);
+  b.setpoints_m.back() = -0.5;
+  EXPECT_FALSE(a == b);
+  p::SampleBatch x;
+  x.count = 255;
+  x.samples.fill({1.0, 2.0, 3.0, 4.0});
+  p::SampleBatch y = x;
+  EXPECT_TRUE(x == y);
+  y.samples.back().force_n = 5.0;
+  EXPECT_FALSE(x == y);
+  // A detail whose size was set beyond kMaxDetail reads as its first kMaxDetail bytes, as sent.
+  p::Detail d;
+  d.text.fill('a');
+  d.size = 250;
+  EXPECT_EQ(d.view(), std::string(p::kMaxDetail, 'a'));
+  p::Detail cut;
+  cut.assign(std::string(250, 'a'));
+  EXPECT_EQ(cut.size, p::kMaxDetail);
+  EXPECT_TRUE(d == cut);
 }
 
 TEST(Snapshot, FaultCodesMapBackToRigFaults) {

@@ -4,8 +4,10 @@
 /// A frame is `type u8 | seq u32 | payload | crc u16`, all little-endian, COBS-encoded and
 /// terminated by 0x00, so that a receiver resynchronises at the next delimiter after garbage. The
 /// CRC is CRC-16/MCRF4XX over type, seq and payload, followed (as in MAVLink) by a per-type extra
-/// byte, so that a frame whose layout the two sides disagree on fails its CRC. Every size is
-/// bounded by a constant below, every buffer is fixed, and nothing here allocates.
+/// byte that binds the CRC to the type byte. A payload whose layout the two sides disagree on is
+/// caught by parse_frame()'s exact length check and by the version in Hello (kVersion), not by the
+/// CRC. Every size is bounded by a constant below, every buffer is fixed, and nothing here
+/// allocates.
 #pragma once
 
 #include <algorithm>
@@ -73,12 +75,12 @@ enum class RigState : std::uint8_t {
 /// Why a command was refused.
 enum class NackCode : std::uint8_t {
   bad_message = 1,      ///< unknown or malformed for this state
-  busy = 2,             ///< the rig is running; only stop and e-stop are accepted
+  busy = 2,             ///< the rig is running; only stop, e-stop, clear_fault, hello accepted
   fault_latched = 3,    ///< a fault is latched; clear it first (detail holds the fault)
   no_trajectory = 4,    ///< start without a complete upload, or a chunk without a begin
   checksum = 5,         ///< the uploaded trajectory's CRC-32 does not match
   limit_violation = 6,  ///< the trajectory or request breaks the rig's limits (detail says how)
-  too_large = 7,        ///< more setpoints than max_trajectory_samples
+  too_large = 7,        ///< a trajectory of 0 setpoints, or more than max_trajectory_samples
   out_of_order = 8,     ///< a chunk does not continue the upload
   not_recoverable = 9,  ///< clear_fault refused: the fault needs a person
 };
@@ -117,7 +119,10 @@ struct Detail {
     size = static_cast<std::uint8_t>(std::min(s.size(), kMaxDetail));
     std::memcpy(text.data(), s.data(), size);
   }
-  std::string_view view() const noexcept { return {text.data(), size}; }
+  /// The text, cut to kMaxDetail bytes (as it is sent) should `size` have been set beyond.
+  std::string_view view() const noexcept {
+    return {text.data(), std::min<std::size_t>(size, kMaxDetail)};
+  }
   friend bool operator==(const Detail& a, const Detail& b) noexcept { return a.view() == b.view(); }
 };
 
@@ -150,11 +155,14 @@ struct TrajectoryBegin {
 };
 struct TrajectoryChunk {
   std::uint32_t offset = 0;
+  /// Setpoints used, 1 to kMaxChunkSamples (a chunk with another count cannot be encoded).
   std::uint8_t count = 0;
   std::array<double, kMaxChunkSamples> setpoints_m{};
+  /// Equal counts and bit-identical used setpoints (at most kMaxChunkSamples compared).
   friend bool operator==(const TrajectoryChunk& a, const TrajectoryChunk& b) noexcept {
+    const std::size_t n = std::min<std::size_t>(a.count, kMaxChunkSamples);
     return a.offset == b.offset && a.count == b.count &&
-           std::memcmp(a.setpoints_m.data(), b.setpoints_m.data(), a.count * sizeof(double)) == 0;
+           std::memcmp(a.setpoints_m.data(), b.setpoints_m.data(), n * sizeof(double)) == 0;
   }
 };
 struct Start {
@@ -230,11 +238,14 @@ struct SampleBatch {
   std::uint32_t run_seq = 0;
   /// Index of samples[0] among the run's recorded samples.
   std::uint32_t first_index = 0;
+  /// Samples used, 1 to kMaxBatchSamples (a batch with another count cannot be encoded).
   std::uint8_t count = 0;
   std::array<Sample, kMaxBatchSamples> samples{};
+  /// Equal counts and bit-identical used samples (at most kMaxBatchSamples compared).
   friend bool operator==(const SampleBatch& a, const SampleBatch& b) noexcept {
+    const std::size_t n = std::min<std::size_t>(a.count, kMaxBatchSamples);
     return a.run_seq == b.run_seq && a.first_index == b.first_index && a.count == b.count &&
-           std::memcmp(a.samples.data(), b.samples.data(), a.count * sizeof(Sample)) == 0;
+           std::memcmp(a.samples.data(), b.samples.data(), n * sizeof(Sample)) == 0;
   }
 };
 
@@ -318,7 +329,8 @@ inline std::uint32_t crc32_of(std::span<const double> values) noexcept {
 }
 
 /// The per-type extra byte folded into every frame's CRC (as in MAVLink): a fixed function of the
-/// type and the payload's layout version.
+/// type byte alone, so it binds the CRC to the type. It does not encode a payload's layout: a
+/// layout mismatch is caught by parse_frame()'s exact length check and by kVersion in Hello.
 constexpr std::uint8_t crc_extra(Type t) noexcept {
   return static_cast<std::uint8_t>(static_cast<std::uint8_t>(t) * 37u + 11u);
 }
@@ -378,7 +390,7 @@ inline std::optional<std::size_t> cobs_decode(std::span<const std::uint8_t> in,
 
 namespace wire {
 
-/// Appends little-endian fields to a fixed buffer; `ok` turns false on overflow.
+/// Appends little-endian fields to a fixed buffer; `ok` turns false on overflow or invalidate().
 class Writer {
  public:
   explicit Writer(std::span<std::uint8_t> out) noexcept : m_out(out) {}
@@ -395,6 +407,8 @@ class Writer {
   }
   std::size_t size() const noexcept { return m_at; }
   bool ok() const noexcept { return m_ok; }
+  /// Marks the output unusable: the message breaks a limit of the protocol.
+  void invalidate() noexcept { m_ok = false; }
 
  private:
   void put(std::uint64_t v, std::size_t bytes) noexcept {
@@ -495,9 +509,13 @@ inline void get(Reader& r, TrajectoryBegin& m) noexcept {
   m.crc32 = r.u32();
 }
 inline void put(Writer& w, const TrajectoryChunk& m) noexcept {
+  if (m.count == 0 || m.count > kMaxChunkSamples) {  // get() would reject it
+    w.invalidate();
+    return;
+  }
   w.u32(m.offset);
   w.u8(m.count);
-  for (std::size_t i = 0; i < m.count && i < kMaxChunkSamples; ++i)
+  for (std::size_t i = 0; i < m.count; ++i)
     w.f64(m.setpoints_m[i]);
 }
 inline void get(Reader& r, TrajectoryChunk& m) noexcept {
@@ -596,10 +614,14 @@ inline void get(Reader& r, Status& m) noexcept {
   r.text(m.detail);
 }
 inline void put(Writer& w, const SampleBatch& m) noexcept {
+  if (m.count == 0 || m.count > kMaxBatchSamples) {  // get() would reject it
+    w.invalidate();
+    return;
+  }
   w.u32(m.run_seq);
   w.u32(m.first_index);
   w.u8(m.count);
-  for (std::size_t i = 0; i < m.count && i < kMaxBatchSamples; ++i) {
+  for (std::size_t i = 0; i < m.count; ++i) {
     const Sample& s = m.samples[i];
     w.f64(s.z_command_m);
     w.f64(s.z_measured_m);
@@ -682,7 +704,9 @@ enum class ParseError : std::uint8_t {
 };
 
 /// Writes the decoded frame (header, payload, CRC) of `message` with sequence number `seq` into
-/// `out` (kMaxFrame bytes suffice). Returns its size.
+/// `out` (kMaxFrame bytes suffice). Returns its size, or 0 if `message` has no valid frame: a
+/// TrajectoryChunk or SampleBatch whose count is 0 or above kMaxChunkSamples or
+/// kMaxBatchSamples, which the peer's parse_frame() would reject.
 inline std::size_t write_frame(const Message& message, std::uint32_t seq,
                                std::span<std::uint8_t, kMaxFrame> out) noexcept {
   wire::Writer w(out.first(kMaxFrame - kCrcSize));
@@ -690,6 +714,8 @@ inline std::size_t write_frame(const Message& message, std::uint32_t seq,
   w.u8(static_cast<std::uint8_t>(t));
   w.u32(seq);
   std::visit([&](const auto& m) { wire::put(w, m); }, message);
+  if (!w.ok())
+    return 0;
   std::uint16_t crc = crc16_mcrf4xx(out.first(w.size()));
   crc = crc16_accumulate(crc_extra(t), crc);
   const std::size_t n = w.size();
@@ -698,11 +724,14 @@ inline std::size_t write_frame(const Message& message, std::uint32_t seq,
   return n + kCrcSize;
 }
 
-/// Writes `message` as a complete wire frame (COBS plus delimiter) into `out`. Returns its size.
+/// Writes `message` as a complete wire frame (COBS plus delimiter) into `out`. Returns its size,
+/// or 0 (nothing to send) if write_frame() refuses the message.
 inline std::size_t encode(const Message& message, std::uint32_t seq,
                           std::span<std::uint8_t, kMaxEncoded> out) noexcept {
   std::array<std::uint8_t, kMaxFrame> raw;
   const std::size_t n = write_frame(message, seq, raw);
+  if (n == 0)
+    return 0;
   return cobs_encode(std::span<const std::uint8_t>(raw).first(n), out);
 }
 
