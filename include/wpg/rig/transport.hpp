@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fcntl.h>
+#include <memory>
 #include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -40,6 +41,21 @@ inline int ms_until(SteadyClock::time_point deadline) noexcept {
   return left <= 0 ? 0 : left > 0x7fffffff ? 0x7fffffff : static_cast<int>(left);
 }
 
+/// A getaddrinfo() result list, freed with freeaddrinfo() on every path.
+struct AddrInfoDeleter {
+  void operator()(addrinfo* list) const noexcept { ::freeaddrinfo(list); }
+};
+using AddrInfoList = std::unique_ptr<addrinfo, AddrInfoDeleter>;
+
+/// Resolves `host:port` with `hints`; throws IoError naming `where` if that fails.
+inline AddrInfoList resolve(const std::string& host, std::uint16_t port, const addrinfo& hints,
+                            const std::string& where) {
+  addrinfo* found = nullptr;
+  if (const int e = ::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found))
+    throw IoError("cannot resolve " + where + ": " + ::gai_strerror(e));
+  return AddrInfoList(found);
+}
+
 }  // namespace detail
 
 /// Result of a transport read or write.
@@ -54,11 +70,16 @@ enum class IoStatus {
 class Transport {
  public:
   Transport() = default;
-  /// Takes ownership of `fd` and makes it non-blocking; `name` describes it in messages.
+  /// Takes ownership of `fd` and makes it non-blocking; `name` describes it in messages. Throws
+  /// IoError if `fd` cannot be made non-blocking, having closed it.
   Transport(int fd, std::string name) : m_fd(fd), m_name(std::move(name)) {
     const int flags = ::fcntl(m_fd, F_GETFL);
-    if (flags < 0 || ::fcntl(m_fd, F_SETFL, flags | O_NONBLOCK) < 0)
+    if (flags < 0 || ::fcntl(m_fd, F_SETFL, flags | O_NONBLOCK) < 0) {
+      const int error = errno;
+      close();
+      errno = error;
       detail::fail_errno("cannot make " + m_name + " non-blocking");
+    }
   }
   Transport(Transport&& other) noexcept
       : m_fd(std::exchange(other.m_fd, -1)), m_name(std::move(other.m_name)) {}
@@ -170,37 +191,37 @@ inline Transport connect_tcp(const std::string& host, std::uint16_t port,
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
-  addrinfo* found = nullptr;
-  if (const int e = ::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found))
-    throw IoError("cannot resolve " + where + ": " + ::gai_strerror(e));
+  const detail::AddrInfoList found = detail::resolve(host, port, hints, where);
   const auto deadline = SteadyClock::now() + timeout;
   std::string reason = "no address";
-  for (addrinfo* a = found; a != nullptr; a = a->ai_next) {
+  for (const addrinfo* a = found.get(); a != nullptr; a = a->ai_next) {
     const int fd =
         ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC | SOCK_NONBLOCK, a->ai_protocol);
-    if (fd < 0)
+    if (fd < 0) {
+      reason = std::strerror(errno);
       continue;
+    }
     Transport t(fd, where);
     int r = ::connect(fd, a->ai_addr, a->ai_addrlen);
     if (r < 0 && errno == EINPROGRESS) {
       pollfd p{fd, POLLOUT, 0};
-      r = ::poll(&p, 1, detail::ms_until(deadline));
-      int error = r == 0 ? ETIMEDOUT : 0;
+      do  // a signal is no reason to give up: wait again for what is left of the timeout
+        r = ::poll(&p, 1, detail::ms_until(deadline));
+      while (r < 0 && errno == EINTR);
+      int error = r < 0 ? errno : r == 0 ? ETIMEDOUT : 0;
       socklen_t len = sizeof error;
-      if (r > 0)
-        ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len);
-      r = error == 0 && r > 0 ? 0 : -1;
+      if (r > 0 && ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &len) < 0)
+        error = errno;
+      r = error == 0 ? 0 : -1;
       errno = error;
     }
     if (r == 0) {
       const int one = 1;
       ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-      ::freeaddrinfo(found);
       return t;
     }
     reason = std::strerror(errno);
   }
-  ::freeaddrinfo(found);
   throw IoError("cannot connect to " + where + ": " + reason);
 }
 
@@ -258,7 +279,8 @@ inline void make_raw(int fd, speed_t speed, const std::string& name) {
   ::tcflush(fd, TCIFLUSH);
 }
 
-/// Opens the serial line (or pty slave) `path` in raw mode at `baud`. Throws IoError.
+/// Opens the serial line (or pty slave) `path` in raw mode at `baud`. Throws InvalidArgument for
+/// an unsupported `baud` (see serial_speed()), IoError if the line cannot be opened or set up.
 inline Transport open_serial(const std::string& path, long baud = 115200) {
   const speed_t speed = serial_speed(baud);
   const std::string where = "serial:" + path;
@@ -337,21 +359,15 @@ class TcpListener {
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
     hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
-    addrinfo* found = nullptr;
     const std::string where = "tcp://" + host + ":" + std::to_string(port);
-    if (const int e = ::getaddrinfo(host.c_str(), std::to_string(port).c_str(), &hints, &found))
-      throw IoError("cannot resolve " + where + ": " + ::gai_strerror(e));
+    const detail::AddrInfoList found = detail::resolve(host, port, hints, where);
     const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, 0);
-    if (fd < 0) {
-      ::freeaddrinfo(found);
+    if (fd < 0)
       detail::fail_errno("cannot create a socket for " + where);
-    }
     m_socket = Transport(fd, where);
     const int one = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    const int bound = ::bind(fd, found->ai_addr, found->ai_addrlen);
-    ::freeaddrinfo(found);
-    if (bound < 0 || ::listen(fd, 4) < 0)
+    if (::bind(fd, found->ai_addr, found->ai_addrlen) < 0 || ::listen(fd, 4) < 0)
       detail::fail_errno("cannot listen on " + where);
     sockaddr_storage addr{};
     socklen_t len = sizeof addr;
