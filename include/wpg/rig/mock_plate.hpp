@@ -102,7 +102,6 @@ struct MockPlateParams {
   /// Heave limits reported in info() and enforced by run().
   RigLimits limits{};
 
-  /// Throws InvalidArgument naming the first bad field.
   /// These parameters without turbulence and load-cell noise: the deterministic plate on which
   /// optima and convergence are measured.
   MockPlateParams noise_free() const {
@@ -112,6 +111,7 @@ struct MockPlateParams {
     return params;
   }
 
+  /// Throws InvalidArgument naming the first bad field.
   void validate() const {
     constexpr const char* kWho = "MockPlateParams";
     detail::require_positive(kWho, "length_m", length_m);
