@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -118,6 +119,18 @@ TEST(PeriodicCubicSpline, ExactPeaksBoundAndMatchDenseSampling) {
   // up to slope * grid step / 2.
   EXPECT_GE(spline.max_abs_second_derivative(), dense_curvature - 1e-12);
   EXPECT_NEAR(spline.max_abs_second_derivative(), dense_curvature, 1e-4 * dense_curvature);
+}
+
+TEST(PeriodicCubicSpline, ANonFiniteTimeGivesNaNInsteadOfAnIndex) {
+  Eigen::VectorXd y(4);
+  y << 0.0, 1.0, 0.0, -1.0;
+  const wpg::PeriodicCubicSpline<> spline(1.0, y);
+  for (double t : {std::nan(""), std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity()}) {
+    EXPECT_TRUE(std::isnan(spline(t))) << t;
+    EXPECT_TRUE(std::isnan(spline.derivative(t))) << t;
+    EXPECT_TRUE(std::isnan(spline.second_derivative(t))) << t;
+  }
 }
 
 TEST(PeriodicCubicSpline, RejectsBadInput) {

@@ -116,6 +116,61 @@ TEST(SymmetricStroke, FixedNormKeepsTheUpdateOnTheSphere) {
   EXPECT_LT(objective(fixed.parameters()), start);
 }
 
+TEST(SymmetricStroke, TinyAndHugeWGiveTheSameStroke) {
+  // Only the direction of w matters; A / peak must not overflow for a tiny w (or vanish for a
+  // huge one) on the way.
+  const wpg::Vector<5> w = wpg::SymmetricStroke::triangle();
+  const auto reference = kStroke.waveform(w);
+  for (double scale : {1e-310, 1e-300, 1e300}) {
+    const auto z = kStroke.waveform(scale * w);
+    EXPECT_NEAR(z.amplitude(), 0.04, 1e-16) << scale;
+    for (int k = 0; k < 50; ++k) {
+      const double t = 1.25 * k / 50.0;
+      EXPECT_NEAR(z(t), reference(t), 1e-15) << scale << " at t = " << t;
+    }
+  }
+}
+
+TEST(SafetyEnvelope, AStrokeAtExactlyTheLimitPassesAndOneAboveItDoesNot) {
+  // The scaled peak lands an ulp above the amplitude for about one stroke in five.
+  const wpg::SymmetricStroke at_limit({.amplitude_m = 0.05, .period_s = 1.0});
+  const wpg::SafetyEnvelope envelope(
+      {.max_abs_z_m = 0.05, .max_velocity_m_s = 1e9, .max_acceleration_m_s2 = 1e12});
+  wpg::Rng rng(3);
+  int above = 0;
+  for (int i = 0; i < 10000; ++i) {
+    wpg::Vector<5> w;
+    wpg::detail::fill_standard_normal(rng, w);
+    const auto z = at_limit.waveform(w);
+    above += z.amplitude() > 0.05;
+    const auto violation = envelope.check(z);
+    EXPECT_FALSE(violation) << violation->message();
+  }
+  EXPECT_GT(above, 0);  // the case the tolerance is for did occur
+  const wpg::SymmetricStroke over({.amplitude_m = 0.05 * (1.0 + 1e-12), .period_s = 1.0});
+  const auto violation = envelope.check(over.waveform(wpg::SymmetricStroke::sine()));
+  ASSERT_TRUE(violation);
+  EXPECT_STREQ(violation->quantity, "|z|");
+}
+
+TEST(SafetyEnvelope, NamesTheFirstLimitBrokenWithTheExactPeak) {
+  const auto z = kStroke.waveform(wpg::SymmetricStroke::square());
+  const auto velocity = wpg::SafetyEnvelope({.max_velocity_m_s = 0.5 * z.peak_velocity(),
+                                             .max_acceleration_m_s2 = 1e12})
+                            .check(z);
+  ASSERT_TRUE(velocity);
+  EXPECT_STREQ(velocity->quantity, "|z'|");
+  EXPECT_EQ(velocity->value, z.peak_velocity());
+  const auto acceleration =
+      wpg::SafetyEnvelope(
+          {.max_velocity_m_s = 1e9, .max_acceleration_m_s2 = z.peak_acceleration() / 2})
+          .check(z);
+  ASSERT_TRUE(acceleration);
+  EXPECT_STREQ(acceleration->quantity, "|z''|");
+  EXPECT_FALSE(
+      wpg::SafetyEnvelope({.max_velocity_m_s = 1e9, .max_acceleration_m_s2 = 1e12}).check(z));
+}
+
 TEST(SymmetricStroke, RejectsBadInput) {
   EXPECT_THROW(wpg::SymmetricStroke({.amplitude_m = -0.01}), wpg::InvalidArgument);
   EXPECT_THROW(wpg::SymmetricStroke({.period_s = std::numeric_limits<double>::infinity()}),

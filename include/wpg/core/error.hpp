@@ -8,6 +8,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -108,6 +109,12 @@ void require_all_finite(std::string_view component, std::string_view field, cons
       fail(component, std::string(field) + "[" + std::to_string(i) + "]", "finite", v(i));
     }
   }
+}
+
+/// value <= limit up to rounding (a relative 8 epsilon): a stroke scaled to a peak equal to a
+/// limit may land an ulp or two above it, and must still pass.
+inline bool within_limit(double value, double limit) noexcept {
+  return value <= limit + 8.0 * std::numeric_limits<double>::epsilon() * std::abs(limit);
 }
 
 }  // namespace detail

@@ -17,7 +17,7 @@ namespace wpg {
 /// (scipy's `CubicSpline(..., bc_type='periodic')` with y_K = y_0).
 ///
 /// K is the number of knots per period (= number of cubic pieces). A fixed K never allocates;
-/// `K = Dynamic` allocates once, at construction.
+/// `K = Dynamic` allocates only at construction (the fit's temporaries), never to evaluate.
 template <int K = Dynamic>
 class PeriodicCubicSpline {
  public:
@@ -43,7 +43,8 @@ class PeriodicCubicSpline {
   double knot_spacing() const noexcept { return m_h; }
   const Coefficients& coefficients() const noexcept { return m_coeffs; }
 
-  /// S(t), for any real t (the spline is periodic).
+  /// S(t), for any real t (the spline is periodic). NaN for a NaN or infinite t, as are the
+  /// derivatives.
   double operator()(double t) const noexcept {
     const auto [k, s] = locate(t);
     return m_coeffs(k, 0) + s * (m_coeffs(k, 1) + s * (m_coeffs(k, 2) + s * m_coeffs(k, 3)));
@@ -113,6 +114,8 @@ class PeriodicCubicSpline {
 
   Location locate(double t) const noexcept {
     double tau = std::fmod(t, m_period);
+    if (std::isnan(tau))  // t was NaN or infinite: NaN out, without indexing by a NaN
+      return {0, tau};
     if (tau < 0.0)
       tau += m_period;
     const Index k = std::min<Index>(static_cast<Index>(tau / m_h), knots() - 1);

@@ -49,15 +49,17 @@ class SafetyEnvelope {
 
   const SafetyEnvelopeParams& params() const noexcept { return m_params; }
 
-  /// The first violated limit, or nothing if the stroke is inside the envelope.
+  /// The first violated limit, or nothing if the stroke is inside the envelope (up to rounding:
+  /// detail::within_limit()).
   std::optional<SafetyViolation> check(const StrokeWaveform& z) const noexcept {
-    if (const double v = z.amplitude(); !(v <= m_params.max_abs_z_m)) {
+    if (const double v = z.amplitude(); !detail::within_limit(v, m_params.max_abs_z_m)) {
       return SafetyViolation{"|z|", v, m_params.max_abs_z_m};
     }
-    if (const double v = z.peak_velocity(); !(v <= m_params.max_velocity_m_s)) {
+    if (const double v = z.peak_velocity(); !detail::within_limit(v, m_params.max_velocity_m_s)) {
       return SafetyViolation{"|z'|", v, m_params.max_velocity_m_s};
     }
-    if (const double v = z.peak_acceleration(); !(v <= m_params.max_acceleration_m_s2)) {
+    if (const double v = z.peak_acceleration();
+        !detail::within_limit(v, m_params.max_acceleration_m_s2)) {
       return SafetyViolation{"|z''|", v, m_params.max_acceleration_m_s2};
     }
     return std::nullopt;

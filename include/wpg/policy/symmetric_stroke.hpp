@@ -89,14 +89,23 @@ class SymmetricStroke {
     return y;
   }
 
-  /// The waveform for parameters w. Throws InvalidArgument if w is not finite or is zero.
+  /// The waveform for parameters w. Only the direction of w matters, at any finite scale.
+  /// Throws InvalidArgument if w is not finite or is zero.
   StrokeWaveform waveform(const Parameters& w) const {
-    detail::require_all_finite("SymmetricStroke", "w", w);
+    constexpr const char* kWho = "SymmetricStroke";
+    detail::require_all_finite(kWho, "w", w);
+    const double largest = w.cwiseAbs().maxCoeff();
+    if (!(largest > 0.0))
+      detail::fail(kWho, "w", "non-zero", w.norm());
     StrokeWaveform::Spline spline(m_params.period_s, knot_values(w));
-    const double peak = spline.max_abs();
-    if (!(peak > 0.0))
-      detail::fail("SymmetricStroke", "w", "non-zero", w.norm());
-    spline *= m_params.amplitude_m / peak;
+    double factor = m_params.amplitude_m / spline.max_abs();
+    if (!(std::isfinite(factor) && factor > 0.0)) {
+      // w so small or so large that A / peak over- or underflows: fit w / max|w_i| instead
+      // (every other w keeps the bits it has always had).
+      spline = StrokeWaveform::Spline(m_params.period_s, knot_values(w / largest));
+      factor = m_params.amplitude_m / spline.max_abs();
+    }
+    spline *= factor;
     return StrokeWaveform(spline);
   }
 
