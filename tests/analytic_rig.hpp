@@ -4,7 +4,7 @@
 // rotation advances as x' = kappa |z'|. The cost-of-transport reward is then
 //   m g r kappa <|z'|> / (c <z'^2>),
 // paper eq. (17) with its constants made exact, which the triangle wave maximises at fixed
-// amplitude and period. Faults and broken samples can be injected at chosen runs.
+// amplitude and period. Faults, broken samples and exceptions can be injected at chosen runs.
 #pragma once
 
 #include <cmath>
@@ -26,11 +26,15 @@ class AnalyticRig {
   }
 
   const RigInfo& info() const noexcept { return m_info; }
+  /// The rig's limits, to tighten in a test.
+  RigLimits& limits() noexcept { return m_info.limits; }
 
   RigStatus run(std::span<const double> setpoints, const RunRequest& request,
                 StrokeRecord& record) {
     check_trajectory(m_info, setpoints, request, m_held_z);
     ++m_runs;
+    if (m_throw_at.contains(m_runs))
+      throw IoError("injected: the link to the rig broke");
     if (m_unrecoverable_at.contains(m_runs)) {
       return RigFault{RigFaultCode::emergency_stop, false, "injected emergency stop"};
     }
@@ -96,7 +100,7 @@ class AnalyticRig {
 
   static constexpr double kDrag = 2.0;    // c [N s/m]
   static constexpr double kKappa = 40.0;  // rad of rotation per m of heave travel
-  std::set<long> m_recoverable_at, m_unrecoverable_at, m_broken_sample_at;
+  std::set<long> m_recoverable_at, m_unrecoverable_at, m_broken_sample_at, m_throw_at;
   long m_runs = 0;
   long m_stops = 0;
 

@@ -1,5 +1,7 @@
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -209,6 +211,102 @@ TEST(Learner, UnrecoverableFaultStopsWithAConsistentCheckpoint) {
   resumed.resume();
   EXPECT_EQ(resumed.run().reason, wpg::StopReason::completed);
   EXPECT_EQ(lines(dir.path / "log.csv").size(), 13u);
+}
+
+TEST(Learner, AStrokeTheRigRefusesIsLoggedAsRejectedAndTheRunGoesOn) {
+  TempDir dir;
+  AnalyticRig rig;
+  rig.limits().max_abs_velocity_m_s = 0.2;  // the envelope allows 0.8 m/s, the rig does not
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 4});
+  learner.set_log(dir.path / "log.csv");
+  const auto w0 = learner.optimizer().parameters();
+  const auto summary = learner.run();
+  EXPECT_EQ(summary.reason, wpg::StopReason::completed);
+  EXPECT_EQ(summary.rejected, 4u);
+  EXPECT_EQ(rig.m_runs, 0);  // refused before anything moved
+  EXPECT_EQ(rig.m_stops, 1);
+  EXPECT_EQ(learner.optimizer().parameters(), w0);
+  const auto rows = lines(dir.path / "log.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_NE(rows[1].find(",rejected,"), std::string::npos) << rows[1];
+  EXPECT_NE(rows[1].find("max_abs_velocity_m_s"), std::string::npos) << rows[1];
+}
+
+TEST(Learner, AnExceptionLeavingRunStopsTheRigAndKeepsTheFilesConsistent) {
+  TempDir dir;
+  AnalyticRig rig;
+  rig.m_throw_at = {3};
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 6});
+  learner.set_log(dir.path / "log.csv");
+  learner.set_checkpoint(dir.path / "run.ckpt");
+  EXPECT_THROW(learner.run(), wpg::IoError);
+  EXPECT_EQ(rig.m_stops, 1);
+  EXPECT_EQ(lines(dir.path / "log.csv").size(), 3u);  // header + the two trials before
+  EXPECT_EQ(learner.trials_done(), 2u);
+  EXPECT_NE(read(dir.path / "run.ckpt").find("trial 2\n"), std::string::npos);
+}
+
+// A streak of recoverable faults is part of the checkpoint: killed mid-streak and resumed, a run
+// stops at the same trial as one that never stopped. After a stop for faults, the resumed run
+// starts a fresh streak (a person has acted).
+TEST(Learner, AFaultStreakSurvivesAResume) {
+  TempDir dir;
+  const wpg::LearnerParams params{.trials = 20, .max_consecutive_faults = 5};
+  const std::set<long> faults = {3, 4, 5, 6, 7, 8, 9};
+  const auto run = [&](const std::string& name, std::uint64_t kill_after) {
+    AnalyticRig rig;
+    rig.m_recoverable_at = faults;
+    std::optional<Learner> learner;
+    learner.emplace(rig, kStroke, make_optimizer(), params);
+    learner->set_log(dir.path / (name + ".csv"));
+    learner->set_checkpoint(dir.path / (name + ".ckpt"));
+    auto summary = learner->run([&](const wpg::TrialResult& r) { return r.trial != kill_after; });
+    if (summary.reason == wpg::StopReason::callback) {
+      learner.emplace(rig, kStroke, make_optimizer(), params);
+      learner->set_log(dir.path / (name + ".csv"));
+      learner->set_checkpoint(dir.path / (name + ".ckpt"));
+      learner->resume();
+      summary = learner->run();
+    }
+    return summary;
+  };
+  const auto whole = run("whole", 0);
+  const auto resumed = run("resumed", 5);  // killed with 3 faults in a row
+  EXPECT_EQ(whole.reason, wpg::StopReason::rig_fault);
+  EXPECT_EQ(whole.trials, 7u);
+  EXPECT_EQ(resumed.reason, wpg::StopReason::rig_fault);
+  EXPECT_EQ(resumed.trials, 7u);
+  EXPECT_EQ(read(dir.path / "resumed.csv"), read(dir.path / "whole.csv"));
+  EXPECT_EQ(read(dir.path / "resumed.ckpt"), read(dir.path / "whole.ckpt"));
+
+  AnalyticRig rig;  // the fault persists for two more runs: a fresh streak of 2 goes on
+  rig.m_recoverable_at = {1, 2};
+  Learner after(rig, kStroke, make_optimizer(), params);
+  after.set_log(dir.path / "whole.csv");
+  after.set_checkpoint(dir.path / "whole.ckpt");
+  after.resume();
+  EXPECT_EQ(after.run().reason, wpg::StopReason::completed);
+}
+
+TEST(Learner, AnOlderCheckpointFormatIsRefusedByName) {
+  TempDir dir;
+  AnalyticRig rig;
+  {
+    Learner learner(rig, kStroke, make_optimizer(), {.trials = 2});
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    (void)learner.run();
+  }
+  std::string text = read(dir.path / "run.ckpt");
+  text.replace(text.find("wpg.checkpoint 2"), 16, "wpg.checkpoint 1");
+  std::ofstream(dir.path / "run.ckpt") << text;
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 4});
+  learner.set_checkpoint(dir.path / "run.ckpt");
+  try {
+    learner.resume();
+    FAIL() << "accepted a version-1 checkpoint";
+  } catch (const wpg::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 1"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Learner, RejectsBadParameters) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -27,10 +28,13 @@
 
 namespace wpg {
 
-/// How one trial ended. Every outcome is a value: only a non-recoverable rig fault ends a run.
+/// How one trial ended. Every outcome is a value. A run ends early only on a non-recoverable rig
+/// fault, on `max_consecutive_faults` recoverable ones in a row, or when a callback says so
+/// (StopReason).
 enum class TrialStatus {
   ok,                   ///< measured and applied
-  rejected,             ///< the stroke broke the safety envelope; it never reached the rig
+  rejected,             ///< the stroke broke the safety envelope or the rig's limits; it never
+                        ///< moved the rig
   invalid_measurement,  ///< the record was malformed (e.g. a NaN sample) or the reward not finite
   rig_fault,            ///< the rig reported a fault during the run
 };
@@ -143,6 +147,29 @@ concept CheckpointableRig = requires(const R& rig, R& mutable_rig, std::ostream&
 /// `trial,reward,baseline,w1..w5,z1..z5,status,energy_j,distance_m,detail`; `checkpoint_path`
 /// holds the whole state (trial count, generator, optimiser, and the rig's state for a
 /// CheckpointableRig) as exact plain text, replaced atomically after every trial.
+namespace detail {
+
+/// Stops `rig` when the scope is left by an exception (and only then), swallowing whatever the
+/// stop itself throws: the exception in flight is the one to report.
+template <RigInterface Rig>
+struct StopOnThrow {
+  Rig& rig;
+  int exceptions = std::uncaught_exceptions();
+  explicit StopOnThrow(Rig& r) : rig(r) {}
+  StopOnThrow(const StopOnThrow&) = delete;
+  StopOnThrow& operator=(const StopOnThrow&) = delete;
+  ~StopOnThrow() {
+    if (std::uncaught_exceptions() > exceptions) {
+      try {
+        (void)rig.stop();
+      } catch (...) {  // NOLINT(bugprone-empty-catch): see above
+      }
+    }
+  }
+};
+
+}  // namespace detail
+
 template <RigInterface Rig, class Optimizer = ShellWeightPerturbation<5>>
 class Learner {
  public:
@@ -189,8 +216,8 @@ class Learner {
   }
 
   /// Writes the trial log to `path`: a new file with a header, or, after resume(), the existing
-  /// one cut back to the checkpoint's trials. Refuses to replace an existing file unless
-  /// `overwrite`. Throws IoError on failure.
+  /// one cut back to the checkpoint's trials. When run() opens it, it refuses to replace an
+  /// existing file unless `overwrite` and throws IoError on failure.
   void set_log(std::filesystem::path path, bool overwrite = false) {
     m_log_path = std::move(path);
     m_overwrite_log = overwrite;
@@ -220,10 +247,13 @@ class Learner {
   /// Runs trials until `params.trials` are done, a callback returns false, or the rig fails,
   /// then brings the rig to rest with stop(). The checkpoint is written before the stop, so a
   /// resumed run continues from the state the last trial left.
+  ///
+  /// If anything throws on the way out of run() (a file that cannot be written, a rig's
+  /// exception), the rig is stopped before the exception propagates.
   RunSummary run(const TrialCallback& callback = {}) {
+    const detail::StopOnThrow<Rig> guard{m_rig};
     open_log();
     RunSummary summary;
-    int consecutive_faults = 0;
     while (m_trial < m_params.trials) {
       const TrialResult& result = step();
       switch (result.status) {
@@ -240,12 +270,14 @@ class Learner {
           ++summary.faults;
           break;
       }
-      consecutive_faults = result.status == TrialStatus::rig_fault ? consecutive_faults + 1 : 0;
       summary.trials = m_trial;
       if (result.fault &&
-          (!result.fault->recoverable || consecutive_faults >= m_params.max_consecutive_faults)) {
+          (!result.fault->recoverable || m_consecutive_faults >= m_params.max_consecutive_faults)) {
         summary.reason = StopReason::rig_fault;
         summary.fault = result.fault;
+        // A resume after this stop follows a person's intervention: it starts a fresh streak.
+        m_consecutive_faults = 0;
+        write_checkpoint();
         (void)m_rig.stop();
         return summary;
       }
@@ -289,21 +321,37 @@ class Learner {
       m_optimizer.discard();
     } else {
       sample_trajectory(waveform, m_request.period_s, m_rig.info(), m_setpoints);
-      const RigStatus status = m_rig.run(m_setpoints, m_request, m_record);
-      if (!status.ok()) {
-        r.status = TrialStatus::rig_fault;
-        r.fault = status.fault();
-        r.detail = std::string(to_string(status.fault().code)) + ": " + status.fault().detail;
-        m_optimizer.discard();
-      } else {
+      if (play(r))
         measure_and_tell(r);
-      }
     }
     r.w = m_optimizer.parameters();
     ++m_trial;
+    m_consecutive_faults = r.status == TrialStatus::rig_fault ? m_consecutive_faults + 1 : 0;
     append_log_row(r);
     write_checkpoint();
     return r;
+  }
+
+  /// Plays the sampled stroke. False, with `r` filled in and the candidate discarded, when the
+  /// rig refused it (its own limits, checked before anything moves: `rejected`) or faulted.
+  bool play(TrialResult& r) {
+    RigStatus status;
+    try {
+      status = m_rig.run(m_setpoints, m_request, m_record);
+    } catch (const InvalidArgument& e) {
+      r.status = TrialStatus::rejected;
+      r.detail = e.what();
+      m_optimizer.discard();
+      return false;
+    }
+    if (!status.ok()) {
+      r.status = TrialStatus::rig_fault;
+      r.fault = status.fault();
+      r.detail = std::string(to_string(status.fault().code)) + ": " + status.fault().detail;
+      m_optimizer.discard();
+      return false;
+    }
+    return true;
   }
 
   void measure_and_tell(TrialResult& r) {
@@ -324,7 +372,14 @@ class Learner {
       m_optimizer.discard();
       return;
     }
-    m_optimizer.tell(r.reward);
+    try {
+      m_optimizer.tell(r.reward);
+    } catch (const InvalidArgument& e) {  // finite, but too large to update with
+      r.status = TrialStatus::invalid_measurement;
+      r.detail = e.what();
+      m_optimizer.discard();
+      return;
+    }
     r.status = TrialStatus::ok;
     r.baseline = m_optimizer.last_baseline();
   }
@@ -415,9 +470,10 @@ class Learner {
   }
 
   void save(std::ostream& os) const {
-    os << "wpg.checkpoint 1\n";
+    os << "wpg.checkpoint 2\n";
     os << "config " << m_params.config << '\n';
     detail::write_count(os, "trial", m_trial);
+    detail::write_count(os, "consecutive_faults", static_cast<std::uint64_t>(m_consecutive_faults));
     os << "rng " << m_rng << '\n';
     m_optimizer.save(os);
     if constexpr (CheckpointableRig<Rig>) {
@@ -430,8 +486,10 @@ class Learner {
 
   void restore(std::istream& is) {
     const auto where = "checkpoint '" + m_checkpoint_path.string() + "'";
-    if (detail::read_count_field(is, "wpg.checkpoint") != 1) {
-      throw FormatError(where + " has an unsupported version");
+    if (const auto version = detail::read_count_field(is, "wpg.checkpoint"); version != 2) {
+      throw FormatError(where + " has format version " + std::to_string(version) +
+                        ", but this wpg reads version 2; finish that run with the wpg that "
+                        "wrote it, or start a new run");
     }
     detail::expect_key(is, "config");
     std::string config;
@@ -443,6 +501,9 @@ class Learner {
                         "'; resume with the same settings or start a new checkpoint");
     }
     const std::uint64_t trial = detail::read_count_field(is, "trial");
+    const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
+    if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
+      throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
     detail::expect_key(is, "rng");
     Rng rng;
     if (!(is >> rng))
@@ -459,6 +520,7 @@ class Learner {
         throw FormatError(where + " holds the state of a different rig");
     }
     m_trial = trial;
+    m_consecutive_faults = static_cast<int>(faults);
     m_rng = rng;
     m_optimizer = std::move(optimizer);
   }
@@ -472,6 +534,9 @@ class Learner {
   Rng m_rng;
   RunRequest m_request{};
   std::uint64_t m_trial = 0;
+  /// Recoverable rig faults in a row up to the last trial; checkpointed, so that a resumed run
+  /// stops where an uninterrupted one would.
+  int m_consecutive_faults = 0;
   bool m_resumed = false;
   std::vector<double> m_setpoints;
   StrokeRecord m_record;
