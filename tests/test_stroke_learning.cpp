@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "mock_plate_optimum.hpp"
+#include "support/invalid_argument.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -29,6 +30,22 @@ Parameters learn(std::uint64_t seed) {
 double steady_reward(const Parameters& w) {
   const auto z = wpg::SymmetricStroke().waveform(w);
   return wpg::steady_state_truth(wpg::MockPlateParams{}.noise_free(), z, z.period()).value().reward;
+}
+
+TEST(StrokeLearning, BadSettingsAreNamedBeforeTheSamplerSeesThem) {
+  using wpg::testing::expect_invalid_argument;
+  const auto w0 = wpg::SymmetricStroke::square();
+  expect_invalid_argument(
+      [&] { (void)wpg::StrokeLearningParams{.radius_fraction = -1.0}.shell_optimizer(w0); },
+      "StrokeLearningParams: radius_fraction");
+  expect_invalid_argument(
+      [&] {
+        (void)wpg::StrokeLearningParams{.radius_fraction = std::nan("")}.gaussian_optimizer(w0);
+      },
+      "StrokeLearningParams: radius_fraction");
+  expect_invalid_argument(
+      [] { (void)wpg::StrokeLearningParams{}.shell_optimizer(wpg::Vector<5>::Zero()); },
+      "StrokeLearningParams: w0 must be non-zero");
 }
 
 TEST(StrokeLearning, DefaultsReachNinetyFivePercentOfTheOptimumWithin400Trials) {

@@ -19,8 +19,9 @@ namespace wpg {
 ///
 /// The paper's rig used a radius of about 4 % of |w|. On MockPlate, whose one-flap rewards have
 /// a coefficient of variation of 0.11, the SNR-optimal radius is larger (paper sec. 5.3: more
-/// noise, larger optimal magnitude): with 4 % at most 6 of 10 seeds reach 95 % of the optimum in
-/// 400 trials at any learning rate tried, with 10 % 49 of 50 do (docs/learning.md).
+/// noise, larger optimal magnitude): over 20 seeds of 400 online trials, at 4 % at most 10 of
+/// 20 runs end at >= 95 % of the optimum (eta = 0.15, 0.3, 0.5), at 10 % and eta = 0.15 all 20
+/// do (docs/learning.md, "The radius").
 struct StrokeLearningParams {
   /// Shell radius as a fraction of |w|; a Gaussian of the same RMS magnitude has
   /// sigma = radius_fraction |w| / sqrt(5).
@@ -37,21 +38,27 @@ struct StrokeLearningParams {
                                  1.0);
   }
 
-  /// The WP settings for maximising the reward from w0.
+  /// The WP settings for maximising the reward from w0. Throws InvalidArgument naming the field
+  /// for bad settings, or for a w0 that is not finite or is zero.
   WeightPerturbationParams<5> update(const SymmetricStroke::Parameters& w0) const {
     validate();
+    detail::require_all_finite("StrokeLearningParams", "w0", w0);
+    if (!(w0.norm() > 0.0))
+      detail::fail("StrokeLearningParams", "w0", "non-zero (only its direction is a stroke)", 0.0);
     return {.learning_rate = learning_rate, .goal = Goal::Maximize, .fixed_norm = w0.norm()};
   }
 
   /// The shell-sampling optimiser of the paper's final configuration, starting at w0.
   ShellWeightPerturbation<5> shell_optimizer(const SymmetricStroke::Parameters& w0) const {
-    return {w0, ShellSampler<5>(radius_fraction * w0.norm()), update(w0),
+    const WeightPerturbationParams<5> settings = update(w0);  // checks before the sampler does
+    return {w0, ShellSampler<5>(radius_fraction * w0.norm()), settings,
             MovingAverageBaseline(baseline_gamma)};
   }
 
   /// The same with Gaussian sampling of matched RMS magnitude (the comparison of paper Fig. 5).
   GaussianWeightPerturbation<5> gaussian_optimizer(const SymmetricStroke::Parameters& w0) const {
-    return {w0, GaussianSampler<5>(radius_fraction * w0.norm() / std::sqrt(5.0)), update(w0),
+    const WeightPerturbationParams<5> settings = update(w0);
+    return {w0, GaussianSampler<5>(radius_fraction * w0.norm() / std::sqrt(5.0)), settings,
             MovingAverageBaseline(baseline_gamma)};
   }
 };
