@@ -40,9 +40,12 @@ TEST(Xoshiro256PlusPlus, RejectsMalformedState) {
   std::istringstream zero("0 0 0 0");
   zero >> rng;
   EXPECT_TRUE(zero.fail());
-  std::istringstream garbage("1 2 x 4");
-  garbage >> rng;
-  EXPECT_TRUE(garbage.fail());
+  for (const char* text :
+       {"1 2 x 4", "-1 2 3 4", "1 2 3 18446744073709551616", "1 2 3 4.5", "1 +2 3 4"}) {
+    std::istringstream garbage(text);
+    garbage >> rng;
+    EXPECT_TRUE(garbage.fail()) << text;  // operator>> for uint64_t would wrap "-1" round
+  }
   EXPECT_EQ(rng, before);
 }
 

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -16,6 +17,8 @@
 #include <numbers>
 #include <ostream>
 #include <random>
+#include <string>
+#include <system_error>
 
 #include <Eigen/Core>
 
@@ -79,16 +82,27 @@ class Xoshiro256PlusPlus {
   friend std::ostream& operator<<(std::ostream& os, const Xoshiro256PlusPlus& g) {
     return os << g.m_s[0] << ' ' << g.m_s[1] << ' ' << g.m_s[2] << ' ' << g.m_s[3];
   }
-  /// Reads the state written by operator<<; sets failbit on malformed or all-zero input.
+  /// Reads the state written by operator<<; sets failbit, leaving the engine unchanged, on
+  /// malformed input (anything but four decimal integers in [0, 2^64), so no "-1" wrapping
+  /// round) or the all-zero state.
   friend std::istream& operator>>(std::istream& is, Xoshiro256PlusPlus& g) {
     std::array<std::uint64_t, 4> s{};
-    if (is >> s[0] >> s[1] >> s[2] >> s[3]) {
-      if ((s[0] | s[1] | s[2] | s[3]) == 0) {
-        is.setstate(std::ios::failbit);  // the all-zero state is a fixed point
-      } else {
-        g.m_s = s;
+    for (std::uint64_t& word : s) {
+      std::string token;
+      if (!(is >> token))
+        return is;
+      const char* end = token.data() + token.size();
+      const auto [ptr, ec] = std::from_chars(token.data(), end, word);
+      if (ec != std::errc{} || ptr != end) {
+        is.setstate(std::ios::failbit);
+        return is;
       }
     }
+    if ((s[0] | s[1] | s[2] | s[3]) == 0) {
+      is.setstate(std::ios::failbit);  // the all-zero state is a fixed point
+      return is;
+    }
+    g.m_s = s;
     return is;
   }
 
