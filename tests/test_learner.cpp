@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "analytic_rig.hpp"
+#include "support/invalid_argument.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/wpg.hpp>
 
@@ -320,6 +321,18 @@ TEST(Learner, RejectsBadParameters) {
                wpg::InvalidArgument);
   EXPECT_THROW(Learner(rig, wpg::SymmetricStroke({.period_s = 1.0025}), make_optimizer(), {}),
                wpg::InvalidArgument);
+  // Requests the rig refuses whatever the stroke: refused at once, not 400 times.
+  using wpg::testing::expect_invalid_argument;
+  rig.limits().max_period_s = 2.0;
+  expect_invalid_argument(
+      [&] { Learner(rig, wpg::SymmetricStroke({.period_s = 4.0}), make_optimizer(), {}); },
+      "request.period_s must be in [");
+  rig.limits().max_periods = 10;
+  expect_invalid_argument(
+      [&] {
+        Learner(rig, kStroke, make_optimizer(), {.periods_per_trial = 8, .settle_periods = 3});
+      },
+      "<= limits.max_periods = 10");
 }
 
 }  // namespace

@@ -87,6 +87,16 @@ TEST(RigInterface, NamesTheProblemOfABadTrajectory) {
             std::string::npos);
 }
 
+TEST(RigInterface, ASetpointAnUlpAboveTheLimitPassesOneAtTheNextScaleDoesNot) {
+  // A stroke scaled to a peak equal to the limit may land an ulp or two above it.
+  auto z = sine(0.05, 1000);
+  z[250] = std::nextafter(std::nextafter(0.05, 1.0), 1.0);
+  EXPECT_EQ(message_of(z, {}), "");
+  z[250] = 0.05 * (1.0 + 1e-12);
+  EXPECT_NE(message_of(z, {}).find("|setpoints[250]| must be <= limits.max_abs_z_m"),
+            std::string::npos);
+}
+
 TEST(RigInterface, NamesTheProblemOfABadRequest) {
   const auto z = sine(0.03, 1000);
   EXPECT_NE(message_of(z, {.period_s = 0.1}).find("request.period_s must be in ["),

@@ -175,7 +175,9 @@ class Learner {
  public:
   using Parameters = SymmetricStroke::Parameters;
 
-  /// Throws InvalidArgument for invalid parameters or a stroke amplitude beyond the rig's limits.
+  /// Throws InvalidArgument for invalid parameters, a stroke amplitude beyond the rig's limits, or
+  /// a trial the rig cannot run whatever the stroke (check_request(): the period outside the
+  /// rig's range or not a whole number of samples, too many periods).
   Learner(Rig& rig, SymmetricStroke stroke, Optimizer optimizer, LearnerParams params,
           CostOfTransportParams reward = {}, SafetyEnvelopeParams envelope = {},
           std::uint64_t seed = 1)
@@ -197,15 +199,10 @@ class Learner {
                    "<= the rig's max_abs_z_m = " + detail::to_text(info.limits.max_abs_z_m),
                    m_stroke.params().amplitude_m);
     }
-    if (info.samples_per_period(m_stroke.params().period_s) == 0) {
-      detail::fail(
-          "Learner", "stroke period_s",
-          "a whole number of rig samples at " + detail::to_text(info.sample_rate_hz) + " Hz",
-          m_stroke.params().period_s);
-    }
     m_request = {.period_s = m_stroke.params().period_s,
                  .periods = m_params.periods_per_trial,
                  .settling_periods = m_params.settle_periods};
+    check_request(info, m_request);
   }
 
   Learner(const Learner&) = delete;

@@ -173,14 +173,11 @@ concept RigInterface = requires(R& rig, const R& const_rig, std::span<const doub
   { rig.stop() } -> std::same_as<RigStatus>;
 };
 
-/// The check every RigInterface model applies before a run: throws InvalidArgument naming the
-/// problem if the request is malformed, if `setpoints` does not hold exactly one period of
-/// samples, or if any setpoint is non-finite or breaks a limit. Velocities and accelerations are
-/// finite differences of the periodic sequence (the last setpoint wraps to the first), and the
-/// first setpoint must be reachable within one sample from `held_z_m`, where the rig holds the
-/// heave now.
-inline void check_trajectory(const RigInfo& info, std::span<const double> setpoints,
-                             const RunRequest& request, double held_z_m) {
+/// The part of check_trajectory() that depends on the request alone: throws InvalidArgument
+/// naming the problem if the period is outside the rig's range or not a whole number of
+/// samples, or the period counts are out of range. Returns the samples per period. A Learner
+/// calls it once at construction, so a run never starts with a request every trial would fail.
+inline std::size_t check_request(const RigInfo& info, const RunRequest& request) {
   constexpr const char* kWho = "RigInterface::run";
   const RigLimits& lim = info.limits;
   detail::require_in_closed(kWho, "request.period_s", request.period_s, lim.min_period_s,
@@ -197,6 +194,21 @@ inline void check_trajectory(const RigInfo& info, std::span<const double> setpoi
   if (n == 0)
     detail::fail(kWho, "request.period_s * sample_rate_hz", "a whole number of samples",
                  request.period_s * info.sample_rate_hz);
+  return n;
+}
+
+/// The check every RigInterface model applies before a run: throws InvalidArgument naming the
+/// problem if the request is malformed (check_request()), if `setpoints` does not hold exactly
+/// one period of samples, or if any setpoint is non-finite or breaks a limit (|z| up to
+/// rounding, detail::within_limit(), so that a stroke scaled to a peak equal to the limit
+/// passes). Velocities and accelerations are finite differences of the periodic sequence (the
+/// last setpoint wraps to the first), and the first setpoint must be reachable within one sample
+/// from `held_z_m`, where the rig holds the heave now.
+inline void check_trajectory(const RigInfo& info, std::span<const double> setpoints,
+                             const RunRequest& request, double held_z_m) {
+  constexpr const char* kWho = "RigInterface::run";
+  const RigLimits& lim = info.limits;
+  const std::size_t n = check_request(info, request);
   if (setpoints.size() != n)
     detail::fail(kWho, "setpoints length",
                  "period_s * sample_rate_hz = " + std::to_string(n) +
@@ -206,7 +218,7 @@ inline void check_trajectory(const RigInfo& info, std::span<const double> setpoi
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(setpoints[i]))
       detail::fail(kWho, at(i), "finite", setpoints[i]);
-    if (!(std::abs(setpoints[i]) <= lim.max_abs_z_m))
+    if (!detail::within_limit(std::abs(setpoints[i]), lim.max_abs_z_m))
       detail::fail(kWho, "|" + at(i) + "|",
                    "<= limits.max_abs_z_m = " + detail::to_text(lim.max_abs_z_m) + " m",
                    setpoints[i]);
