@@ -289,6 +289,35 @@ TEST(Learner, AFaultStreakSurvivesAResume) {
   EXPECT_EQ(after.run().reason, wpg::StopReason::completed);
 }
 
+// Killed between the checkpoint of the trial that completed a streak and the stop that resets
+// it, a run resumes with a fresh streak, as after the stop; a streak beyond the limit is corrupt.
+TEST(Learner, AFullStreakInTheCheckpointResumesAsAfterTheStop) {
+  TempDir dir;
+  const wpg::LearnerParams params{.trials = 8, .max_consecutive_faults = 3};
+  AnalyticRig rig;
+  rig.m_recoverable_at = {1, 2, 3};
+  {
+    Learner learner(rig, kStroke, make_optimizer(), params);
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    EXPECT_EQ(learner.run().reason, wpg::StopReason::rig_fault);
+  }
+  const std::string stopped = read(dir.path / "run.ckpt");
+  ASSERT_NE(stopped.find("consecutive_faults 0\n"), std::string::npos);
+  const auto resume_with = [&](const std::string& streak) {
+    std::string text = stopped;
+    text.replace(text.find("consecutive_faults 0"), 20, "consecutive_faults " + streak);
+    std::ofstream(dir.path / "run.ckpt") << text;
+    AnalyticRig healthy;
+    healthy.m_recoverable_at = {1, 2};  // two more faults: within a fresh streak of 3
+    Learner learner(healthy, kStroke, make_optimizer(), params);
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    learner.resume();
+    return learner.run().reason;
+  };
+  EXPECT_EQ(resume_with("3"), wpg::StopReason::completed);
+  EXPECT_THROW(resume_with("4"), wpg::FormatError);
+}
+
 TEST(Learner, AnOlderCheckpointFormatIsRefusedByName) {
   TempDir dir;
   AnalyticRig rig;

@@ -139,14 +139,6 @@ concept CheckpointableRig = requires(const R& rig, R& mutable_rig, std::ostream&
   mutable_rig.load(is);
 };
 
-/// The trial loop: ask the optimiser for a candidate stroke, check it against the safety envelope,
-/// run it on the rig, turn the record into a reward, tell the optimiser, append a row to the trial
-/// log and rewrite the checkpoint. Once running, a trial allocates nothing on the learner's side.
-///
-/// Files: `log_path` gets a CSV header and one flushed row per trial with the columns
-/// `trial,reward,baseline,w1..w5,z1..z5,status,energy_j,distance_m,detail`; `checkpoint_path`
-/// holds the whole state (trial count, generator, optimiser, and the rig's state for a
-/// CheckpointableRig) as exact plain text, replaced atomically after every trial.
 namespace detail {
 
 /// Stops `rig` when the scope is left by an exception (and only then), swallowing whatever the
@@ -170,6 +162,14 @@ struct StopOnThrow {
 
 }  // namespace detail
 
+/// The trial loop: ask the optimiser for a candidate stroke, check it against the safety envelope,
+/// run it on the rig, turn the record into a reward, tell the optimiser, append a row to the trial
+/// log and rewrite the checkpoint. Once running, a trial allocates nothing on the learner's side.
+///
+/// Files: `log_path` gets a CSV header and one flushed row per trial with the columns
+/// `trial,reward,baseline,w1..w5,z1..z5,status,energy_j,distance_m,detail`; `checkpoint_path`
+/// holds the whole state (trial count, fault streak, generator, optimiser, and the rig's state
+/// for a CheckpointableRig) as exact plain text, replaced atomically after every trial.
 template <RigInterface Rig, class Optimizer = ShellWeightPerturbation<5>>
 class Learner {
  public:
@@ -499,7 +499,8 @@ class Learner {
     }
     const std::uint64_t trial = detail::read_count_field(is, "trial");
     const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
-    if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
+    const auto most = static_cast<std::uint64_t>(m_params.max_consecutive_faults);
+    if (faults > most || faults > trial)
       throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
     detail::expect_key(is, "rng");
     Rng rng;
@@ -517,7 +518,8 @@ class Learner {
         throw FormatError(where + " holds the state of a different rig");
     }
     m_trial = trial;
-    m_consecutive_faults = static_cast<int>(faults);
+    // A full streak stopped the run (killed before the stop could reset it): a person has acted.
+    m_consecutive_faults = faults == most ? 0 : static_cast<int>(faults);
     m_rng = rng;
     m_optimizer = std::move(optimizer);
   }
