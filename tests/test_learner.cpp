@@ -289,9 +289,10 @@ TEST(Learner, AFaultStreakSurvivesAResume) {
   EXPECT_EQ(after.run().reason, wpg::StopReason::completed);
 }
 
-// Killed between the checkpoint of the trial that completed a streak and the stop that resets
-// it, a run resumes with a fresh streak, as after the stop; a streak beyond the limit is corrupt.
-TEST(Learner, AFullStreakInTheCheckpointResumesAsAfterTheStop) {
+// The trial that completes a streak resets it in its own checkpoint, so there is no moment at
+// which a kill leaves a full streak behind: the resume after the stop starts a fresh streak, and
+// a streak at or beyond the limit in a checkpoint is corrupt.
+TEST(Learner, TheStoppingTrialsCheckpointHoldsAFreshStreak) {
   TempDir dir;
   const wpg::LearnerParams params{.trials = 8, .max_consecutive_faults = 3};
   AnalyticRig rig;
@@ -300,6 +301,7 @@ TEST(Learner, AFullStreakInTheCheckpointResumesAsAfterTheStop) {
     Learner learner(rig, kStroke, make_optimizer(), params);
     learner.set_checkpoint(dir.path / "run.ckpt");
     EXPECT_EQ(learner.run().reason, wpg::StopReason::rig_fault);
+    EXPECT_EQ(learner.trials_done(), 3u);
   }
   const std::string stopped = read(dir.path / "run.ckpt");
   ASSERT_NE(stopped.find("consecutive_faults 0\n"), std::string::npos);
@@ -314,7 +316,8 @@ TEST(Learner, AFullStreakInTheCheckpointResumesAsAfterTheStop) {
     learner.resume();
     return learner.run().reason;
   };
-  EXPECT_EQ(resume_with("3"), wpg::StopReason::completed);
+  EXPECT_EQ(resume_with("0"), wpg::StopReason::completed);
+  EXPECT_THROW(resume_with("3"), wpg::FormatError);
   EXPECT_THROW(resume_with("4"), wpg::FormatError);
 }
 

@@ -252,7 +252,8 @@ class Learner {
     open_log();
     RunSummary summary;
     while (m_trial < m_params.trials) {
-      const TrialResult& result = step();
+      const bool fault_stops_run = step();
+      const TrialResult& result = m_result;
       switch (result.status) {
         case TrialStatus::ok:
           ++summary.ok;
@@ -268,13 +269,9 @@ class Learner {
           break;
       }
       summary.trials = m_trial;
-      if (result.fault &&
-          (!result.fault->recoverable || m_consecutive_faults >= m_params.max_consecutive_faults)) {
+      if (fault_stops_run) {
         summary.reason = StopReason::rig_fault;
         summary.fault = result.fault;
-        // A resume after this stop follows a person's intervention: it starts a fresh streak.
-        m_consecutive_faults = 0;
-        write_checkpoint();
         (void)m_rig.stop();
         return summary;
       }
@@ -302,8 +299,8 @@ class Learner {
   }
 
  private:
-  /// One trial: the whole pipeline, logged and checkpointed.
-  const TrialResult& step() {
+  /// One trial: the whole pipeline, logged and checkpointed. True if its rig fault ends the run.
+  bool step() {
     TrialResult& r = m_result;
     r.trial = m_trial + 1;
     r.reward = r.baseline = r.energy_j = r.distance_m = std::numeric_limits<double>::quiet_NaN();
@@ -323,10 +320,27 @@ class Learner {
     }
     r.w = m_optimizer.parameters();
     ++m_trial;
-    m_consecutive_faults = r.status == TrialStatus::rig_fault ? m_consecutive_faults + 1 : 0;
+    const bool stops = update_fault_streak(r);
     append_log_row(r);
     write_checkpoint();
-    return r;
+    return stops;
+  }
+
+  /// Counts the trial into the streak of recoverable rig faults and says whether its fault ends
+  /// the run: a non-recoverable one, or the max_consecutive_faults-th in a row. A fault that ends
+  /// the run resets the streak, in the trial's own checkpoint: the resume that follows comes
+  /// after a person acted.
+  bool update_fault_streak(const TrialResult& r) {
+    if (r.status != TrialStatus::rig_fault) {
+      m_consecutive_faults = 0;
+      return false;
+    }
+    ++m_consecutive_faults;
+    const bool stops =
+        !r.fault->recoverable || m_consecutive_faults >= m_params.max_consecutive_faults;
+    if (stops)
+      m_consecutive_faults = 0;
+    return stops;
   }
 
   /// Plays the sampled stroke. False, with `r` filled in and the candidate discarded, when the
@@ -499,8 +513,7 @@ class Learner {
     }
     const std::uint64_t trial = detail::read_count_field(is, "trial");
     const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
-    const auto most = static_cast<std::uint64_t>(m_params.max_consecutive_faults);
-    if (faults > most || faults > trial)
+    if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
       throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
     detail::expect_key(is, "rng");
     Rng rng;
@@ -518,8 +531,7 @@ class Learner {
         throw FormatError(where + " holds the state of a different rig");
     }
     m_trial = trial;
-    // A full streak stopped the run (killed before the stop could reset it): a person has acted.
-    m_consecutive_faults = faults == most ? 0 : static_cast<int>(faults);
+    m_consecutive_faults = static_cast<int>(faults);
     m_rng = rng;
     m_optimizer = std::move(optimizer);
   }
@@ -533,8 +545,9 @@ class Learner {
   Rng m_rng;
   RunRequest m_request{};
   std::uint64_t m_trial = 0;
-  /// Recoverable rig faults in a row up to the last trial; checkpointed, so that a resumed run
-  /// stops where an uninterrupted one would.
+  /// Recoverable rig faults in a row up to the last trial, always below max_consecutive_faults
+  /// (update_fault_streak()); checkpointed, so that a resumed run stops where an uninterrupted
+  /// one would.
   int m_consecutive_faults = 0;
   bool m_resumed = false;
   std::vector<double> m_setpoints;
