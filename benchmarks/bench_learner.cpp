@@ -91,7 +91,7 @@ void BM_LearnerTrialOverhead(benchmark::State& state) {
   RecordedRig rig;
   wpg::Learner<RecordedRig, Optimizer> learner(
       rig, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0), endless(),
-      {.mass_kg = rig.info().plate_mass_kg, .lever_radius_m = rig.info().lever_radius_m});
+      {.plate_mass_kg = rig.info().plate_mass_kg, .lever_radius_m = rig.info().lever_radius_m});
   const TempDir dir;
   const auto files = state.range(0);
   if (files & 1)
@@ -110,7 +110,7 @@ void BM_LearnerTrialOnMockPlate(benchmark::State& state) {
   wpg::MockPlate plate({.seed = 1});
   wpg::Learner<wpg::MockPlate, Optimizer> learner(
       plate, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0), endless(),
-      {.mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m});
+      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m});
   const TempDir dir;
   learner.set_log(dir.path / "log.csv");
   learner.set_checkpoint(dir.path / "log.csv.ckpt");
@@ -151,7 +151,7 @@ BENCHMARK(BM_PieceWaveformSafetySampling)->Unit(benchmark::kMicrosecond);
 void BM_PieceReward(benchmark::State& state) {
   const RecordedRig rig;
   wpg::CostOfTransport reward(
-      {.mass_kg = rig.info().plate_mass_kg, .lever_radius_m = rig.info().lever_radius_m});
+      {.plate_mass_kg = rig.info().plate_mass_kg, .lever_radius_m = rig.info().lever_radius_m});
   const wpg::StrokeRecord& record = recorded_flap();
   for (auto _ : state)
     benchmark::DoNotOptimize(reward.reward(record));

@@ -53,7 +53,7 @@ Run learn(Optimizer optimizer, std::uint64_t seed, const wpg::LearnerParams& par
   run.truth.push_back(true_reward(optimizer.parameters()));
   wpg::Learner<wpg::MockPlate, Optimizer> learner(
       plate, wpg::SymmetricStroke(), std::move(optimizer), params,
-      {.mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
+      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
       seed);
   const auto summary = learner.run([&](const wpg::TrialResult& r) {
     run.measured.push_back(r.status == wpg::TrialStatus::ok ? r.reward : kNaN);
@@ -178,7 +178,7 @@ struct Options {
   std::uint64_t trials_fig6 = 400;
   std::uint64_t truth_every = 5;
   int periods_per_trial = 3;
-  int settle_periods = 12;
+  int settling_periods = 12;
   std::string out = "docs/figures";
   /// The preset, whose radius and learning rate can be varied (the radius study of
   /// docs/learning.md).
@@ -194,7 +194,7 @@ void fig5(const Options& o) {
   const wpg::StrokeLearningParams& preset = o.preset;
   const wpg::LearnerParams params{.trials = o.trials_fig5,
                                   .periods_per_trial = o.periods_per_trial,
-                                  .settle_periods = o.settle_periods};
+                                  .settling_periods = o.settling_periods};
   std::vector<Run> shell, gaussian;
   for (std::uint64_t s = 1; s <= o.seeds; ++s) {
     shell.push_back(learn(preset.shell_optimizer(w0), s, params, o.truth_every));
@@ -204,7 +204,7 @@ void fig5(const Options& o) {
   }
   auto curves = open_csv(fs::path(o.out) / "learning_fig5.csv",
                          "sampler,trial,measured_mean,measured_sd,true_mean,true_sd,runs");
-  curves << "# " << o.periods_per_trial << " recorded periods after " << o.settle_periods
+  curves << "# " << o.periods_per_trial << " recorded periods after " << o.settling_periods
          << " settling periods per trial; radius " << preset.radius_fraction << " |w|, eta "
          << preset.learning_rate << "\n";
   write_curves(curves, "shell", shell, o.truth_every);
@@ -288,7 +288,7 @@ int main(int argc, char** argv) {
   app.add_option("--periods-per-trial", o.periods_per_trial, "Fig. 5: recorded periods per trial")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--settle-periods", o.settle_periods, "Fig. 5: settling periods per trial")
+  app.add_option("--settling-periods", o.settling_periods, "Fig. 5: settling periods per trial")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--radius", o.preset.radius_fraction, "shell radius as a fraction of |w|")

@@ -38,7 +38,7 @@ struct Options {
   std::string baseline = "moving-average";
   std::uint64_t trials = 400;
   int periods_per_trial = 1;
-  int settle_periods = 0;
+  int settling_periods = 0;
   double amplitude = 0.03;
   double period = 1.0;
   std::string init = "square";
@@ -59,7 +59,7 @@ struct Options {
     std::ostringstream os;
     os << "sampler=" << sampler << " radius=" << to_text(radius) << " sigma=" << to_text(sigma)
        << " eta=" << to_text(learning_rate) << " baseline=" << baseline
-       << " k=" << periods_per_trial << " s=" << settle_periods << " A=" << to_text(amplitude)
+       << " k=" << periods_per_trial << " s=" << settling_periods << " A=" << to_text(amplitude)
        << " T=" << to_text(period) << " init=" << init << " seed=" << seed;
     return os.str();
   }
@@ -327,12 +327,12 @@ int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
       rig, stroke, std::move(optimizer),
       {.trials = o.trials,
        .periods_per_trial = o.periods_per_trial,
-       .settle_periods = o.settle_periods,
+       .settling_periods = o.settling_periods,
        .config = o.fingerprint()},
-      {.mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m},
+      {.plate_mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m},
       {.max_abs_z_m = info.limits.max_abs_z_m,
-       .max_velocity_m_s = 0.8 * info.limits.max_abs_velocity_m_s,
-       .max_acceleration_m_s2 = 0.8 * info.limits.max_abs_acceleration_m_s2},
+       .max_abs_velocity_m_s = 0.8 * info.limits.max_abs_velocity_m_s,
+       .max_abs_acceleration_m_s2 = 0.8 * info.limits.max_abs_acceleration_m_s2},
       o.seed);
   learner.set_log(o.log, o.overwrite);
   learner.set_checkpoint(o.checkpoint);
@@ -464,7 +464,7 @@ int main(int argc, char** argv) {
   app.add_option("--periods-per-trial", o.periods_per_trial, "periods recorded per trial, K")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_option("--settle-periods", o.settle_periods, "periods played before each trial, S")
+  app.add_option("--settling-periods", o.settling_periods, "periods played before each trial, S")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--amplitude", o.amplitude, "peak heave A [m]")

@@ -81,12 +81,12 @@ TEST(CostOfTransport, ViscousLoadMatchesTheClosedForm) {
   CostOfTransport cot(params);
   const StrokeRecord record = make_record(1000.0, 1.0, 3, v.z(), v.x(), v.force());
   const auto& b = cot.evaluate(record);
-  ASSERT_EQ(b.status, CostOfTransportStatus::Ok);
+  ASSERT_EQ(b.status, CostOfTransportStatus::ok);
   EXPECT_EQ(b.window.periods, 2);
   EXPECT_NEAR(b.window.start_s, 1.0, 1e-12);
   const double energy = 2.0 * v.energy_per_period();
   const double distance = params.lever_radius_m * v.speed_rad_s * 2.0;
-  const double weight = params.mass_kg * params.gravity_m_s2;
+  const double weight = params.plate_mass_kg * params.gravity_m_s2;
   EXPECT_NEAR(b.energy_j / energy, 1.0, 1e-3);
   EXPECT_NEAR(b.distance_m / distance, 1.0, 1e-3);
   EXPECT_NEAR(b.reward() / (weight * distance / energy), 1.0, 1e-3);
@@ -117,8 +117,8 @@ TEST(CostOfTransport, WithoutStaticForceTheTareChangesNothing) {
   Viscous v;
   v.static_force_n = 0.0;
   const StrokeRecord record = make_record(1000.0, 1.0, 2, v.z(), v.x(), v.force());
-  CostOfTransport none({.tare = TareMode::None});
-  CostOfTransport mean({.tare = TareMode::MeanOverPeriods});
+  CostOfTransport none({.tare = TareMode::none});
+  CostOfTransport mean({.tare = TareMode::mean_over_periods});
   const double e_none = none.evaluate(record).energy_j;
   EXPECT_NEAR(e_none / (2.0 * v.energy_per_period()), 1.0, 1e-3);
   EXPECT_NEAR(mean.evaluate(record).energy_j / e_none, 1.0, 1e-9);
@@ -164,7 +164,7 @@ TEST(CostOfTransport, PureInertialForceMatchesTheClosedForm) {
   const auto x = [](double t) { return 2.0 * t; };
   const auto force = [=](double t) { return -mass * amplitude * w * w * std::sin(w * t); };
   const double truth = 2.0 * mass * std::pow(2.0 * kPi * amplitude / period, 2);
-  for (TareMode tare : {TareMode::None, TareMode::MeanOverPeriods}) {
+  for (TareMode tare : {TareMode::none, TareMode::mean_over_periods}) {
     CostOfTransport cot({.settling_periods = 1, .tare = tare});
     const auto& b = cot.evaluate(make_record(1000.0, period, 4, z, x, force));
     ASSERT_EQ(b.window.periods, 3);
@@ -232,7 +232,7 @@ TEST(CostOfTransport, AgreesWithMockPlateGroundTruth) {
   for (std::size_t i = 0; i < setpoints.size(); ++i) {
     setpoints[i] = 0.03 * std::sin(2.0 * kPi * static_cast<double>(i) / 1000.0);
   }
-  CostOfTransport cot({.mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m});
+  CostOfTransport cot({.plate_mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m});
   StrokeRecord record;
   for (int run = 0; run < 4; ++run) {
     const wpg::RunRequest request{
@@ -251,7 +251,7 @@ TEST(CostOfTransport, ZeroTravelGivesZeroRewardAndBackwardTravelANegativeOne) {
   CostOfTransport cot;
   const auto& still = cot.evaluate(make_record(
       1000.0, 1.0, 1, v.z(), [](double) { return 0.0; }, v.force()));
-  EXPECT_EQ(still.status, CostOfTransportStatus::Ok);
+  EXPECT_EQ(still.status, CostOfTransportStatus::ok);
   EXPECT_EQ(still.reward(), 0.0);
   EXPECT_EQ(still.cost(), std::numeric_limits<double>::infinity());
   const double forward = cot.reward(make_record(1000.0, 1.0, 1, v.z(), v.x(), v.force()));
@@ -269,7 +269,7 @@ TEST(CostOfTransport, NoEnergyIsAValueNotAnError) {
   const auto& b = cot.evaluate(make_record(
       1000.0, 1.0, 1, [](double) { return 0.01; }, [](double t) { return 0.2 * t; },
       [](double) { return 5.05; }));
-  EXPECT_EQ(b.status, CostOfTransportStatus::NoEnergy);
+  EXPECT_EQ(b.status, CostOfTransportStatus::no_energy);
   EXPECT_LE(b.energy_j, 1e-9);
   EXPECT_EQ(b.reward(), 0.0);
   EXPECT_TRUE(std::isnan(b.cost()));
@@ -335,7 +335,7 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
             "0.001 s: the low-pass needs uniform sampling; resample the record, or set "
             "lowpass_cutoff_hz = 0 (got 0.0013999999999999568)");
   CostOfTransport unfiltered({.lowpass_cutoff_hz = 0.0});
-  EXPECT_EQ(unfiltered.evaluate(irregular).status, CostOfTransportStatus::Ok);
+  EXPECT_EQ(unfiltered.evaluate(irregular).status, CostOfTransportStatus::ok);
 
   StrokeRecord slow = good;
   slow.sample_rate_hz = 30.0;
@@ -346,8 +346,8 @@ TEST(CostOfTransport, MalformedRecordsGiveClearErrors) {
 }
 
 TEST(CostOfTransport, BadParametersGiveClearErrors) {
-  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.mass_kg = 0.0}); }),
-            "CostOfTransport: mass_kg must be finite and > 0 (got 0)");
+  EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.plate_mass_kg = 0.0}); }),
+            "CostOfTransport: plate_mass_kg must be finite and > 0 (got 0)");
   EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.lever_radius_m = -0.5}); }),
             "CostOfTransport: lever_radius_m must be finite and > 0 (got -0.5)");
   EXPECT_EQ(invalid_argument_message([] { CostOfTransport({.lowpass_cutoff_hz = -1.0}); }),

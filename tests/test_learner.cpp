@@ -27,7 +27,7 @@ const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
 Optimizer make_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
-                   {.learning_rate = 0.05, .goal = wpg::Goal::Maximize, .fixed_norm = w0.norm()});
+                   {.learning_rate = 0.05, .goal = wpg::Goal::maximize, .fixed_norm = w0.norm()});
 }
 
 std::vector<std::string> lines(const fs::path& p) {
@@ -147,7 +147,7 @@ TEST(Learner, StrokeBeyondTheEnvelopeIsRejectedBeforeTheRig) {
   TempDir dir;
   AnalyticRig rig;
   // The square's peak speed is 0.42 m/s, the sine's 0.19 m/s: this envelope rejects the start.
-  Learner learner(rig, kStroke, make_optimizer(), {.trials = 30}, {}, {.max_velocity_m_s = 0.3});
+  Learner learner(rig, kStroke, make_optimizer(), {.trials = 30}, {}, {.max_abs_velocity_m_s = 0.3});
   learner.set_log(dir.path / "log.csv");
   const auto summary = learner.run();
   EXPECT_EQ(summary.rejected, 30u);
@@ -347,7 +347,7 @@ TEST(Learner, RejectsBadParameters) {
   EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.trials = 0}), wpg::InvalidArgument);
   EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.periods_per_trial = 0}),
                wpg::InvalidArgument);
-  EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.settle_periods = -1}),
+  EXPECT_THROW(Learner(rig, kStroke, make_optimizer(), {.settling_periods = -1}),
                wpg::InvalidArgument);
   EXPECT_THROW(Learner(rig, wpg::SymmetricStroke({.amplitude_m = 0.2}), make_optimizer(), {}),
                wpg::InvalidArgument);
@@ -362,7 +362,7 @@ TEST(Learner, RejectsBadParameters) {
   rig.limits().max_periods = 10;
   expect_invalid_argument(
       [&] {
-        Learner(rig, kStroke, make_optimizer(), {.periods_per_trial = 8, .settle_periods = 3});
+        Learner(rig, kStroke, make_optimizer(), {.periods_per_trial = 8, .settling_periods = 3});
       },
       "<= limits.max_periods = 10");
 }

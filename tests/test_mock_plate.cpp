@@ -408,7 +408,7 @@ TEST(MockPlate, RecordedOptimumIsATriangleLikeLocalMaximum) {
 TEST(MockPlate, CostOfTransportOnTheSensedRecordAgreesWithTheTruth) {
   wpg::MockPlate plate;
   wpg::CostOfTransport cot(
-      {.mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m});
+      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m});
   wpg::StrokeRecord record;
   const auto setpoints = stroke_setpoints(plate, recorded("optimum").w);
   run_ok(plate, setpoints, 1.0, 1, 10, record);

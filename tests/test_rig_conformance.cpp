@@ -745,7 +745,7 @@ using Optimizer = wpg::ShellWeightPerturbation<5>;
 Optimizer make_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
-                   {.learning_rate = 0.5, .goal = wpg::Goal::Maximize, .fixed_norm = w0.norm()});
+                   {.learning_rate = 0.5, .goal = wpg::Goal::maximize, .fixed_norm = w0.norm()});
 }
 const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
 

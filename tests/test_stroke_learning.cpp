@@ -21,7 +21,7 @@ Parameters learn(std::uint64_t seed) {
   wpg::Learner<wpg::MockPlate, Optimizer> learner(
       plate, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0),
       {.trials = 400},
-      {.mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
+      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
       seed);
   EXPECT_EQ(learner.run().reason, wpg::StopReason::completed);
   return learner.optimizer().parameters();

@@ -135,7 +135,7 @@ TEST(SafetyEnvelope, AStrokeAtExactlyTheLimitPassesAndOneAboveItDoesNot) {
   // The scaled peak lands an ulp above the amplitude for about one stroke in five.
   const wpg::SymmetricStroke at_limit({.amplitude_m = 0.05, .period_s = 1.0});
   const wpg::SafetyEnvelope envelope(
-      {.max_abs_z_m = 0.05, .max_velocity_m_s = 1e9, .max_acceleration_m_s2 = 1e12});
+      {.max_abs_z_m = 0.05, .max_abs_velocity_m_s = 1e9, .max_abs_acceleration_m_s2 = 1e12});
   wpg::Rng rng(3);
   int above = 0;
   for (int i = 0; i < 10000; ++i) {
@@ -155,20 +155,20 @@ TEST(SafetyEnvelope, AStrokeAtExactlyTheLimitPassesAndOneAboveItDoesNot) {
 
 TEST(SafetyEnvelope, NamesTheFirstLimitBrokenWithTheExactPeak) {
   const auto z = kStroke.waveform(wpg::SymmetricStroke::square());
-  const auto velocity = wpg::SafetyEnvelope({.max_velocity_m_s = 0.5 * z.peak_velocity(),
-                                             .max_acceleration_m_s2 = 1e12})
+  const auto velocity = wpg::SafetyEnvelope({.max_abs_velocity_m_s = 0.5 * z.peak_velocity(),
+                                             .max_abs_acceleration_m_s2 = 1e12})
                             .check(z);
   ASSERT_TRUE(velocity);
   EXPECT_STREQ(velocity->quantity, "|z'|");
   EXPECT_EQ(velocity->value, z.peak_velocity());
   const auto acceleration =
       wpg::SafetyEnvelope(
-          {.max_velocity_m_s = 1e9, .max_acceleration_m_s2 = z.peak_acceleration() / 2})
+          {.max_abs_velocity_m_s = 1e9, .max_abs_acceleration_m_s2 = z.peak_acceleration() / 2})
           .check(z);
   ASSERT_TRUE(acceleration);
   EXPECT_STREQ(acceleration->quantity, "|z''|");
   EXPECT_FALSE(
-      wpg::SafetyEnvelope({.max_velocity_m_s = 1e9, .max_acceleration_m_s2 = 1e12}).check(z));
+      wpg::SafetyEnvelope({.max_abs_velocity_m_s = 1e9, .max_abs_acceleration_m_s2 = 1e12}).check(z));
 }
 
 TEST(SymmetricStroke, RejectsBadInput) {

@@ -45,7 +45,7 @@ void expect_mean_update(Sampler sampler, Baseline baseline, wpg::Goal goal, std:
   }
   const V mean = sum / kSamples;
   const V se = ((sum2 / kSamples - mean.cwiseAbs2()) / kSamples).cwiseSqrt();
-  const double sign = goal == wpg::Goal::Minimize ? -1.0 : 1.0;
+  const double sign = goal == wpg::Goal::minimize ? -1.0 : 1.0;
   const V expected = sign * eta * sampler.component_variance() * cost.gradient(w0);
   for (int i = 0; i < kN; ++i) {
     EXPECT_NEAR(mean(i), expected(i), 5.0 * se(i)) << "component " << i;
@@ -57,16 +57,16 @@ void expect_mean_update(Sampler sampler, Baseline baseline, wpg::Goal goal, std:
 TEST(WeightPerturbation, MeanUpdateIsScaledGradientForGaussian) {
   const Quadratic cost;
   const double j0 = cost(V(1.0, 0.0, -1.0, 1.5, 0.5));
-  expect_mean_update(wpg::GaussianSampler<kN>(0.1), wpg::ConstantBaseline(j0), wpg::Goal::Minimize,
+  expect_mean_update(wpg::GaussianSampler<kN>(0.1), wpg::ConstantBaseline(j0), wpg::Goal::minimize,
                      1);
-  expect_mean_update(wpg::GaussianSampler<kN>(0.1), wpg::ConstantBaseline(j0), wpg::Goal::Maximize,
+  expect_mean_update(wpg::GaussianSampler<kN>(0.1), wpg::ConstantBaseline(j0), wpg::Goal::maximize,
                      2);
 }
 
 TEST(WeightPerturbation, MeanUpdateIsScaledGradientForShell) {
   const Quadratic cost;
   const double j0 = cost(V(1.0, 0.0, -1.0, 1.5, 0.5));
-  expect_mean_update(wpg::ShellSampler<kN>(0.2), wpg::ConstantBaseline(j0), wpg::Goal::Minimize, 3);
+  expect_mean_update(wpg::ShellSampler<kN>(0.2), wpg::ConstantBaseline(j0), wpg::Goal::minimize, 3);
 }
 
 // Paper eq. (2) (b = J(w), two evaluations per update) and the moving-average baseline both
@@ -95,7 +95,7 @@ TEST(WeightPerturbation, MaximisesARewardWithDynamicDimension) {
   const Eigen::VectorXd peak = Eigen::VectorXd::LinSpaced(8, -1.0, 1.0);
   auto reward = [&](const Eigen::VectorXd& w) { return -(w - peak).squaredNorm(); };
   wpg::GaussianWeightPerturbation<> wp(Eigen::VectorXd::Zero(8), wpg::GaussianSampler<>(8, 0.02),
-                                       {.learning_rate = 5.0, .goal = wpg::Goal::Maximize});
+                                       {.learning_rate = 5.0, .goal = wpg::Goal::maximize});
   wpg::Rng rng(5);
   const double start = reward(wp.parameters());
   for (int i = 0; i < 6000; ++i)

@@ -85,7 +85,7 @@ else
 fi
 
 # Resume after SIGKILL. Episodic trials make the run long enough to be killed midway.
-args=(--quiet --trials 60 --periods-per-trial 3 --settle-periods 2 --seed 7)
+args=(--quiet --trials 60 --periods-per-trial 3 --settling-periods 2 --seed 7)
 "$learn" "${args[@]}" --log "$dir/whole.csv" || fail "the uninterrupted run failed"
 "$learn" "${args[@]}" --log "$dir/killed.csv" &
 pid=$!

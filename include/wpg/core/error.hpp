@@ -6,8 +6,10 @@
 /// stroke) are reported in values, not thrown.
 #pragma once
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -109,6 +111,12 @@ void require_all_finite(std::string_view component, std::string_view field, cons
       fail(component, std::string(field) + "[" + std::to_string(i) + "]", "finite", v(i));
     }
   }
+}
+
+/// Throws IoError "<what>: <the reason errno gives>" after a failed system call.
+[[noreturn]] inline void fail_errno(std::string_view what) {
+  const int error = errno;
+  throw IoError(std::string(what) + ": " + std::strerror(error));
 }
 
 /// value <= limit up to rounding (a relative 8 epsilon): a stroke scaled to a peak equal to a

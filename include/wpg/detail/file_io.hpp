@@ -52,8 +52,9 @@ class TextStream : public std::ostream {
   StringBuffer m_buffer;
 };
 
+/// Throws IoError "<what> '<path>': <the reason errno gives>".
 [[noreturn]] inline void fail_io(std::string_view what, const std::filesystem::path& path) {
-  throw IoError(std::string(what) + " '" + path.string() + "': " + std::strerror(errno));
+  fail_errno(std::string(what) + " '" + path.string() + "'");
 }
 
 /// Writes all of `text` to `fd`, retrying short writes. Returns false on error (errno set).

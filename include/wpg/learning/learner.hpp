@@ -54,7 +54,7 @@ constexpr const char* to_string(TrialStatus status) noexcept {
 }
 
 /// Parameters of Learner. The two modes of the paper are presets of the same fields:
-/// online learning (sec. 6.3, Fig. 6) is `periods_per_trial = 1, settle_periods = 0`;
+/// online learning (sec. 6.3, Fig. 6) is `periods_per_trial = 1, settling_periods = 0`;
 /// episodic steady-state trials (sec. 5.5, Fig. 5) record several periods after settling ones.
 struct LearnerParams {
   /// Total number of trials of the run, counted from the first trial (a resumed run stops where
@@ -63,7 +63,7 @@ struct LearnerParams {
   /// Periods recorded per trial, k >= 1.
   int periods_per_trial = 1;
   /// Periods played before each trial's recorded ones, without recording (settling), s >= 0.
-  int settle_periods = 0;
+  int settling_periods = 0;
   /// A run stops after this many consecutive recoverable rig faults, as if the last one were
   /// not recoverable.
   int max_consecutive_faults = 5;
@@ -77,8 +77,8 @@ struct LearnerParams {
       detail::fail(kWho, "trials", ">= 1", trials);
     if (periods_per_trial < 1)
       detail::fail(kWho, "periods_per_trial", ">= 1", periods_per_trial);
-    if (settle_periods < 0)
-      detail::fail(kWho, "settle_periods", ">= 0", settle_periods);
+    if (settling_periods < 0)
+      detail::fail(kWho, "settling_periods", ">= 0", settling_periods);
     if (max_consecutive_faults < 1) {
       detail::fail(kWho, "max_consecutive_faults", ">= 1", max_consecutive_faults);
     }
@@ -201,7 +201,7 @@ class Learner {
     }
     m_request = {.period_s = m_stroke.params().period_s,
                  .periods = m_params.periods_per_trial,
-                 .settling_periods = m_params.settle_periods};
+                 .settling_periods = m_params.settling_periods};
     check_request(info, m_request);
   }
 

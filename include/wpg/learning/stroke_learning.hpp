@@ -45,7 +45,7 @@ struct StrokeLearningParams {
     detail::require_all_finite("StrokeLearningParams", "w0", w0);
     if (!(w0.norm() > 0.0))
       detail::fail("StrokeLearningParams", "w0", "non-zero (only its direction is a stroke)", 0.0);
-    return {.learning_rate = learning_rate, .goal = Goal::Maximize, .fixed_norm = w0.norm()};
+    return {.learning_rate = learning_rate, .goal = Goal::maximize, .fixed_norm = w0.norm()};
   }
 
   /// The shell-sampling optimiser of the paper's final configuration, starting at w0.

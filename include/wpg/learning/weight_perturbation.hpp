@@ -23,7 +23,7 @@
 namespace wpg {
 
 /// Whether the told values are a cost to minimise or a reward to maximise.
-enum class Goal { Minimize, Maximize };
+enum class Goal { minimize, maximize };
 
 /// Parameters of WeightPerturbation. Every field has a default; `validate()` names the bad one.
 template <int N = Dynamic>
@@ -31,7 +31,7 @@ struct WeightPerturbationParams {
   /// eta > 0 in dw = -eta (J(w+z) - b) z.
   double learning_rate = 0.1;
   /// Minimize a cost (dw = -eta (J - b) z) or maximise a reward (dw = +eta (J - b) z).
-  Goal goal = Goal::Minimize;
+  Goal goal = Goal::minimize;
   /// Cap on |dw| (Euclidean norm): a longer step is shortened to this length. Infinity disables.
   double max_step_norm = std::numeric_limits<double>::infinity();
   /// If > 0, w is rescaled to this norm at construction and after every update. Use it for
@@ -170,7 +170,7 @@ class WeightPerturbation {
       }
     }
     const double baseline = m_baseline.value().value_or(value);
-    const double sign = m_params.goal == Goal::Minimize ? -1.0 : 1.0;
+    const double sign = m_params.goal == Goal::minimize ? -1.0 : 1.0;
     double scale = sign * m_params.learning_rate * (value - baseline);  // paper eq. (2): scale z
     const double step_norm = std::abs(scale) * m_z.stableNorm();
     if (step_norm > m_params.max_step_norm)

@@ -15,15 +15,15 @@ struct SafetyEnvelopeParams {
   /// Largest allowed peak |z| [m].
   double max_abs_z_m = 0.05;
   /// Largest allowed peak |z'| [m/s].
-  double max_velocity_m_s = 0.8;
+  double max_abs_velocity_m_s = 0.8;
   /// Largest allowed peak |z''| [m/s^2].
-  double max_acceleration_m_s2 = 30.0;
+  double max_abs_acceleration_m_s2 = 30.0;
 
   void validate() const {
     detail::require_positive("SafetyEnvelopeParams", "max_abs_z_m", max_abs_z_m);
-    detail::require_positive("SafetyEnvelopeParams", "max_velocity_m_s", max_velocity_m_s);
-    detail::require_positive("SafetyEnvelopeParams", "max_acceleration_m_s2",
-                             max_acceleration_m_s2);
+    detail::require_positive("SafetyEnvelopeParams", "max_abs_velocity_m_s", max_abs_velocity_m_s);
+    detail::require_positive("SafetyEnvelopeParams", "max_abs_acceleration_m_s2",
+                             max_abs_acceleration_m_s2);
   }
 };
 
@@ -55,12 +55,12 @@ class SafetyEnvelope {
     if (const double v = z.amplitude(); !detail::within_limit(v, m_params.max_abs_z_m)) {
       return SafetyViolation{"|z|", v, m_params.max_abs_z_m};
     }
-    if (const double v = z.peak_velocity(); !detail::within_limit(v, m_params.max_velocity_m_s)) {
-      return SafetyViolation{"|z'|", v, m_params.max_velocity_m_s};
+    if (const double v = z.peak_velocity(); !detail::within_limit(v, m_params.max_abs_velocity_m_s)) {
+      return SafetyViolation{"|z'|", v, m_params.max_abs_velocity_m_s};
     }
     if (const double v = z.peak_acceleration();
-        !detail::within_limit(v, m_params.max_acceleration_m_s2)) {
-      return SafetyViolation{"|z''|", v, m_params.max_acceleration_m_s2};
+        !detail::within_limit(v, m_params.max_abs_acceleration_m_s2)) {
+      return SafetyViolation{"|z''|", v, m_params.max_abs_acceleration_m_s2};
     }
     return std::nullopt;
   }

@@ -18,13 +18,27 @@
 
 namespace wpg {
 
+/// Standard gravity g [m/s^2], the g of paper eq. (1).
+inline constexpr double kStandardGravity = 9.80665;
+
+/// Paper eq. (1): the mechanical cost of transport c_mt = E / (m g d) of energy E [J] spent to
+/// move a weight m g [N] over a distance d [m]. +inf or -inf for zero travel (by the sign of d).
+constexpr double cost_of_transport(double energy_j, double weight_n, double distance_m) noexcept {
+  return energy_j / (weight_n * distance_m);
+}
+
+/// The inverse of eq. (1), the reward 1 / c_mt = m g d / E: finite and signed for E > 0.
+constexpr double transport_reward(double energy_j, double weight_n, double distance_m) noexcept {
+  return weight_n * distance_m / energy_j;
+}
+
 /// How the static part of the load-cell force is removed before the energy is integrated.
 enum class TareMode {
   /// Use F_z as measured.
-  None,
+  none,
   /// Subtract the mean of F_z over the whole periods that are integrated (docs/reward.md,
   /// "Tare"): removes the plate's weight, buoyancy and the load cell's offset.
-  MeanOverPeriods,
+  mean_over_periods,
 };
 
 /// Parameters of CostOfTransport. Defaults describe the paper's plate (sec. 2): unalloyed
@@ -32,9 +46,9 @@ enum class TareMode {
 struct CostOfTransportParams {
   /// Mass m [kg] in the weight m g of eq. (1). Default: the plate, 114.3 cm^3 of titanium at
   /// 4.506 g/cm^3 = 0.515 kg.
-  double mass_kg = 0.515;
+  double plate_mass_kg = 0.515;
   /// Gravitational acceleration g [m/s^2]. Default: standard gravity.
-  double gravity_m_s2 = 9.80665;
+  double gravity_m_s2 = kStandardGravity;
   /// Metres travelled per radian of rotation x. Default: 0.36 m, the tip radius (half the
   /// length) of the 72 cm plate. It only scales the reward (paper sec. 3.1).
   double lever_radius_m = 0.36;
@@ -49,8 +63,8 @@ struct CostOfTransportParams {
   /// settling_periods) need 0 here.
   int settling_periods = 0;
   /// Removal of the static force.
-  TareMode tare = TareMode::MeanOverPeriods;
-  /// Energies at or below this [J] count as "no energy": reward 0 and status NoEnergy. A flap
+  TareMode tare = TareMode::mean_over_periods;
+  /// Energies at or below this [J] count as "no energy": reward 0 and status no_energy. A flap
   /// on MockPlate uses 0.59 J (the optimum) to 3.3 J (the square) at 3 cm and 1 s
   /// (docs/mock-plate.md); 1e-9 J is far below any measurable stroke.
   double energy_floor_j = 1e-9;
@@ -58,7 +72,7 @@ struct CostOfTransportParams {
   /// Throws InvalidArgument naming the first bad field.
   void validate() const {
     constexpr const char* kWho = "CostOfTransport";
-    detail::require_positive(kWho, "mass_kg", mass_kg);
+    detail::require_positive(kWho, "plate_mass_kg", plate_mass_kg);
     detail::require_positive(kWho, "gravity_m_s2", gravity_m_s2);
     detail::require_positive(kWho, "lever_radius_m", lever_radius_m);
     detail::require_non_negative(kWho, "lowpass_cutoff_hz", lowpass_cutoff_hz);
@@ -67,8 +81,8 @@ struct CostOfTransportParams {
     }
     if (settling_periods < 0)
       detail::fail(kWho, "settling_periods", ">= 0", settling_periods);
-    if (tare != TareMode::None && tare != TareMode::MeanOverPeriods) {
-      detail::fail(kWho, "tare", "TareMode::None or TareMode::MeanOverPeriods",
+    if (tare != TareMode::none && tare != TareMode::mean_over_periods) {
+      detail::fail(kWho, "tare", "TareMode::none or TareMode::mean_over_periods",
                    static_cast<int>(tare));
     }
     detail::require_non_negative(kWho, "energy_floor_j", energy_floor_j);
@@ -78,23 +92,23 @@ struct CostOfTransportParams {
 /// Why a trial scored as it did.
 enum class CostOfTransportStatus {
   /// energy > energy_floor_j: reward = m g d / E.
-  Ok,
+  ok,
   /// energy <= energy_floor_j (the plate did not heave): reward 0, cost NaN.
-  NoEnergy,
+  no_energy,
 };
 
 /// The result of CostOfTransport::evaluate(): totals over the integrated periods, and the same
 /// per period.
 struct CostOfTransportBreakdown {
-  /// Ok, or NoEnergy when E <= energy_floor_j.
-  CostOfTransportStatus status = CostOfTransportStatus::NoEnergy;
+  /// ok, or no_energy when E <= energy_floor_j.
+  CostOfTransportStatus status = CostOfTransportStatus::no_energy;
   /// E = ∫ |F_z ż| dt over the whole periods [J], the numerator of eq. (1).
   double energy_j = 0.0;
   /// d = r ∫ ẋ dt over the whole periods [m]; negative for backward travel.
   double distance_m = 0.0;
   /// m g [N].
   double weight_n = 0.0;
-  /// The force subtracted from F_z by the tare [N] (0 for TareMode::None).
+  /// The force subtracted from F_z by the tare [N] (0 for TareMode::none).
   double tare_force_n = 0.0;
   /// The integrated periods: start [s], period [s] and count K.
   PeriodWindow window;
@@ -103,18 +117,19 @@ struct CostOfTransportBreakdown {
   /// d per period [m], window.periods values.
   Eigen::VectorXd period_distance_m;
 
-  /// The reward 1 / c_mt = m g d / E: finite and signed when status is Ok (0 for zero travel,
-  /// negative for backward travel); 0 for NoEnergy.
+  /// The reward 1 / c_mt = m g d / E: finite and signed when status is ok (0 for zero travel,
+  /// negative for backward travel); 0 for no_energy.
   double reward() const noexcept {
-    return status == CostOfTransportStatus::Ok ? weight_n * distance_m / energy_j : 0.0;
+    return status == CostOfTransportStatus::ok ? transport_reward(energy_j, weight_n, distance_m)
+                                               : 0.0;
   }
 
   /// The cost of transport c_mt = E / (m g d) of paper eq. (1): +inf or -inf for zero travel
-  /// (by the sign of d, which may be -0.0); NaN for NoEnergy.
+  /// (by the sign of d, which may be -0.0); NaN for no_energy.
   double cost() const noexcept {
-    if (status != CostOfTransportStatus::Ok)
+    if (status != CostOfTransportStatus::ok)
       return std::numeric_limits<double>::quiet_NaN();
-    return energy_j / (weight_n * distance_m);
+    return wpg::cost_of_transport(energy_j, weight_n, distance_m);
   }
 };
 
@@ -212,7 +227,7 @@ class CostOfTransport {
     m_result.period_distance_m.resize(periods);
     const PeriodWindow& window = m_result.window;
     m_result.tare_force_n = 0.0;
-    if (m_params.tare == TareMode::MeanOverPeriods) {
+    if (m_params.tare == TareMode::mean_over_periods) {
       // The per-period buffer is overwritten by the energies below.
       m_result.tare_force_n = integrate_periods(time, force, window, m_result.period_energy_j) /
                               (static_cast<double>(periods) * period);
@@ -223,9 +238,9 @@ class CostOfTransport {
     m_result.distance_m = m_params.lever_radius_m *
                           integrate_periods(time, m_x_rate, window, m_result.period_distance_m);
     m_result.period_distance_m *= m_params.lever_radius_m;
-    m_result.weight_n = m_params.mass_kg * m_params.gravity_m_s2;
-    m_result.status = m_result.energy_j > m_params.energy_floor_j ? CostOfTransportStatus::Ok
-                                                                  : CostOfTransportStatus::NoEnergy;
+    m_result.weight_n = m_params.plate_mass_kg * m_params.gravity_m_s2;
+    m_result.status = m_result.energy_j > m_params.energy_floor_j ? CostOfTransportStatus::ok
+                                                                  : CostOfTransportStatus::no_energy;
   }
 
   /// (Re)builds the filter when the sample rate changes, and checks that the record is

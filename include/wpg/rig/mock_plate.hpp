@@ -19,6 +19,7 @@
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
 #include <wpg/detail/text_io.hpp>
+#include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
 
@@ -48,9 +49,6 @@ struct MockPlateParams {
   double plate_density_kg_m3 = 4506.0;
   /// Moment of inertia of shaft, clamp and slip ring about the rotation axis [kg m^2].
   double hub_inertia_kg_m2 = 1.0e-4;
-  /// Metres travelled per radian of rotation in the cost of transport: the tip radius L/2, as
-  /// CostOfTransportParams::lever_radius_m [m].
-  double lever_radius_m = 0.36;
 
   // --- fluid force coefficients ---
   /// Drag coefficient C_Dz of the plate heaving broadside (normal to itself).
@@ -119,7 +117,6 @@ struct MockPlateParams {
     detail::require_positive(kWho, "thickness_m", thickness_m);
     detail::require_positive(kWho, "plate_density_kg_m3", plate_density_kg_m3);
     detail::require_non_negative(kWho, "hub_inertia_kg_m2", hub_inertia_kg_m2);
-    detail::require_positive(kWho, "lever_radius_m", lever_radius_m);
     detail::require_non_negative(kWho, "heave_drag_coefficient", heave_drag_coefficient);
     detail::require_non_negative(kWho, "added_mass_coefficient", added_mass_coefficient);
     detail::require_non_negative(kWho, "thrust_coefficient", thrust_coefficient);
@@ -280,11 +277,7 @@ class MockPlate {
                 StrokeRecord& record) {
     check_trajectory(m_info, setpoints, request, m_held_z_m);
     const std::size_t n = setpoints.size();
-    const Index recorded = static_cast<Index>(n) * request.periods;
-    record.resize(recorded);  // no-op on storage when the size is unchanged
-    record.sample_rate_hz = m_info.sample_rate_hz;
-    record.period_s = request.period_s;
-    record.periods = request.periods;
+    record.prepare(m_info.sample_rate_hz, request.period_s, request.periods);
 
     const std::size_t total =
         n * static_cast<std::size_t>(request.settling_periods + request.periods);
@@ -333,9 +326,10 @@ class MockPlate {
     m_truth.distance_rad = distance;
     m_truth.mean_angular_speed_rad_s = distance / (request.period_s * request.periods);
     m_truth.max_tracking_error_m = max_error;
-    const double weight_distance = m_plate_mass_kg * kGravity * m_params.lever_radius_m * distance;
-    m_truth.cost_of_transport = energy / weight_distance;
-    m_truth.reward = energy > 0.0 ? weight_distance / energy : 0.0;
+    const double weight = m_plate_mass_kg * kStandardGravity;
+    const double travel = m_info.lever_radius_m * distance;
+    m_truth.cost_of_transport = wpg::cost_of_transport(energy, weight, travel);
+    m_truth.reward = energy > 0.0 ? transport_reward(energy, weight, travel) : 0.0;
     return {};
   }
 
@@ -356,7 +350,6 @@ class MockPlate {
   }
 
  private:
-  static constexpr double kGravity = 9.80665;
   static constexpr double kParkTime_s = 0.5;
   static constexpr int kTurbulenceStride = 10;
 
@@ -397,7 +390,7 @@ class MockPlate {
 
     m_info.sample_rate_hz = p.sample_rate_hz;
     m_info.plate_mass_kg = m_plate_mass_kg;
-    m_info.lever_radius_m = p.lever_radius_m;
+    m_info.lever_radius_m = half;  // the tip radius L/2: metres travelled per radian
     m_info.limits = p.limits;
   }
 

@@ -138,11 +138,7 @@ class PlateDriver {
                   chunk.setpoints_m.begin());
       reply = command(chunk);
     }
-    const auto recorded = static_cast<Index>(n) * request.periods;
-    record.resize(recorded);  // before the start: nothing allocates while the plate moves
-    record.sample_rate_hz = m_info.sample_rate_hz;
-    record.period_s = request.period_s;
-    record.periods = request.periods;
+    record.prepare(m_info.sample_rate_hz, request.period_s, request.periods);  // before the start: nothing allocates while the plate moves
     if (reply.kind == Reply::acked)
       reply = command(Start{request.settling_periods, request.periods});
     if (reply.kind == Reply::refused && reply.nack.code == NackCode::limit_violation)

@@ -56,6 +56,17 @@ struct StrokeRecord {
     force_n.resize(n);
   }
 
+  /// Sets the metadata of a uniformly sampled record of `periods` periods of `period_s` at
+  /// `sample_rate_hz`, and sizes every signal for them (resize()). The rig calls it before it
+  /// moves, once it has checked that a period is a whole number of samples.
+  void prepare(double rate_hz, double period, int period_count) {
+    const auto per_period = static_cast<Index>(std::round(period * rate_hz));
+    resize(per_period * period_count);
+    sample_rate_hz = rate_hz;
+    period_s = period;
+    periods = period_count;
+  }
+
   /// Throws InvalidArgument naming the first problem: bad metadata, signals of unequal length,
   /// the first non-finite sample, the first non-increasing time, or fewer samples than
   /// `periods` whole periods.

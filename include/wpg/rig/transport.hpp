@@ -30,10 +30,6 @@ using SteadyClock = std::chrono::steady_clock;
 
 namespace detail {
 
-[[noreturn]] inline void fail_errno(const std::string& what) {
-  throw IoError(what + ": " + std::strerror(errno));
-}
-
 /// Milliseconds from now to `deadline`, clamped to [0, 2^31).
 inline int ms_until(SteadyClock::time_point deadline) noexcept {
   const auto left =
