@@ -89,9 +89,8 @@ wpg::LearnerParams endless() {
 void BM_LearnerTrialOverhead(benchmark::State& state) {
   const auto w0 = wpg::SymmetricStroke::square();
   RecordedRig rig;
-  wpg::Learner<RecordedRig, Optimizer> learner(
-      rig, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0), endless(),
-      {.plate_mass_kg = rig.info().plate_mass_kg, .lever_radius_m = rig.info().lever_radius_m});
+  wpg::Learner learner(rig, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0),
+                       endless());
   const TempDir dir;
   const auto files = state.range(0);
   if (files & 1)
@@ -108,9 +107,8 @@ BENCHMARK(BM_LearnerTrialOverhead)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchma
 void BM_LearnerTrialOnMockPlate(benchmark::State& state) {
   const auto w0 = wpg::SymmetricStroke::square();
   wpg::MockPlate plate({.seed = 1});
-  wpg::Learner<wpg::MockPlate, Optimizer> learner(
-      plate, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0), endless(),
-      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m});
+  wpg::Learner learner(plate, wpg::SymmetricStroke(),
+                       wpg::StrokeLearningParams{}.shell_optimizer(w0), endless());
   const TempDir dir;
   learner.set_log(dir.path / "log.csv");
   learner.set_checkpoint(dir.path / "log.csv.ckpt");

@@ -51,10 +51,9 @@ Run learn(Optimizer optimizer, std::uint64_t seed, const wpg::LearnerParams& par
   Run run;
   run.w.push_back(optimizer.parameters());
   run.truth.push_back(true_reward(optimizer.parameters()));
-  wpg::Learner<wpg::MockPlate, Optimizer> learner(
-      plate, wpg::SymmetricStroke(), std::move(optimizer), params,
-      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
-      seed);
+  wpg::LearnerParams seeded = params;
+  seeded.seed = seed;
+  wpg::Learner learner(plate, wpg::SymmetricStroke(), std::move(optimizer), seeded);
   const auto summary = learner.run([&](const wpg::TrialResult& r) {
     run.measured.push_back(r.status == wpg::TrialStatus::ok ? r.reward : kNaN);
     run.w.push_back(r.w);

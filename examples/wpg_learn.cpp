@@ -205,30 +205,6 @@ class Progress {
   std::chrono::steady_clock::time_point m_start;
 };
 
-/// Reads the w columns of the log rows `rows` (1-based trial numbers).
-std::vector<Parameters> read_policies(const fs::path& log, const std::vector<std::uint64_t>& rows) {
-  std::vector<Parameters> out;
-  std::ifstream in(log);
-  std::string line;
-  std::getline(in, line);  // header
-  for (std::uint64_t trial = 1; std::getline(in, line); ++trial) {
-    if (std::find(rows.begin(), rows.end(), trial) == rows.end())
-      continue;
-    std::istringstream fields(line);
-    std::string cell;
-    std::getline(fields, cell, ',');  // trial
-    std::getline(fields, cell, ',');  // reward
-    std::getline(fields, cell, ',');  // baseline
-    Parameters w;
-    for (int i = 0; i < 5; ++i) {
-      std::getline(fields, cell, ',');
-      w(i) = std::stod(cell);
-    }
-    out.push_back(w);
-  }
-  return out;
-}
-
 constexpr const char* kPlotScript = R"(
 set datafile separator ','
 set terminal pngcairo size 900,500 noenhanced
@@ -287,14 +263,16 @@ void run_gnuplot(const fs::path& script) {
 void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
           std::uint64_t trials_done) {
   fs::create_directories(o.plot_dir);
-  const auto policies =
-      read_policies(o.log, {std::max<std::uint64_t>(1, trials_done / 2), trials_done});
+  const std::vector<wpg::TrialLog::Row> rows = wpg::TrialLog::read(o.log);
+  const auto policy_after = [&](std::uint64_t trial) -> Parameters {
+    return trial >= 1 && trial <= rows.size() ? Parameters(rows[trial - 1].w) : w0;
+  };
   std::ofstream csv(fs::path(o.plot_dir) / "waveforms.csv");
   csv << "label,t,z\n";
   const std::pair<const char*, Parameters> curves[] = {
       {"initial", w0},
-      {"middle", policies.size() == 2 ? policies[0] : w0},
-      {"final", policies.empty() ? w0 : policies.back()}};
+      {"middle", policy_after(std::max<std::uint64_t>(1, trials_done / 2))},
+      {"final", policy_after(trials_done)}};
   for (const auto& [label, w] : curves) {
     const auto z = stroke.waveform(w);
     for (int i = 0; i <= 200; ++i) {
@@ -314,26 +292,15 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
   run_gnuplot(fs::absolute(script));  // absolute: a DIR starting with - is not an option
 }
 
-template <class Rig, class Sampler, class Baseline>
-int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
+template <class Rig, class Optimizer>
+int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer) {
   const wpg::SymmetricStroke stroke({.amplitude_m = o.amplitude, .period_s = o.period});
-  const Parameters w0 = parse_init(o.init);
-  using Optimizer = wpg::WeightPerturbation<Sampler, Baseline>;
-  const wpg::StrokeLearningParams settings{.radius_fraction = o.radius,
-                                           .learning_rate = o.learning_rate};
-  Optimizer optimizer(w0, std::move(sampler), settings.update(w0), baseline);
-  const wpg::RigInfo& info = rig.info();
-  wpg::Learner<Rig, Optimizer> learner(
-      rig, stroke, std::move(optimizer),
-      {.trials = o.trials,
-       .periods_per_trial = o.periods_per_trial,
-       .settling_periods = o.settling_periods,
-       .config = o.fingerprint()},
-      {.plate_mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m},
-      {.max_abs_z_m = info.limits.max_abs_z_m,
-       .max_abs_velocity_m_s = 0.8 * info.limits.max_abs_velocity_m_s,
-       .max_abs_acceleration_m_s2 = 0.8 * info.limits.max_abs_acceleration_m_s2},
-      o.seed);
+  wpg::Learner learner(rig, stroke, std::move(optimizer),
+                       {.trials = o.trials,
+                        .periods_per_trial = o.periods_per_trial,
+                        .settling_periods = o.settling_periods,
+                        .seed = o.seed,
+                        .config = o.fingerprint()});
   learner.set_log(o.log, o.overwrite);
   learner.set_checkpoint(o.checkpoint);
   if (o.resume)
@@ -384,16 +351,17 @@ int learn(Rig& rig, const Options& o, Sampler sampler, Baseline baseline) {
 
 template <class Rig>
 int learn_on(Rig& rig, const Options& o) {
-  const double norm = parse_init(o.init).norm();
-  const double sigma = o.sigma > 0.0 ? o.sigma : o.radius / std::sqrt(5.0);
+  const Parameters w0 = parse_init(o.init);
+  const wpg::StrokeLearningParams settings{
+      .radius_fraction = o.radius, .sigma_fraction = o.sigma, .learning_rate = o.learning_rate};
   const auto with_baseline = [&](auto sampler) {
     if (const auto gamma = parse_baseline(o.baseline))
-      return learn(rig, o, sampler, wpg::MovingAverageBaseline(*gamma));
-    return learn(rig, o, sampler, wpg::NoBaseline{});
+      return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::MovingAverageBaseline(*gamma)));
+    return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::NoBaseline{}));
   };
   if (o.sampler == "shell")
-    return with_baseline(wpg::ShellSampler<5>(o.radius * norm));
-  return with_baseline(wpg::GaussianSampler<5>(sigma * norm));
+    return with_baseline(settings.shell_sampler(w0));
+  return with_baseline(settings.gaussian_sampler(w0));
 }
 
 /// Checks the flags that CLI11 cannot, before any file is touched.

@@ -20,7 +20,7 @@ using wpg::testing::AnalyticRig;
 using wpg::testing::read;
 using wpg::testing::TempDir;
 using Optimizer = wpg::ShellWeightPerturbation<5>;
-using Learner = wpg::Learner<AnalyticRig, Optimizer>;
+using Learner = wpg::Learner<AnalyticRig, wpg::SymmetricStroke, wpg::CostOfTransport, Optimizer>;
 
 const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
 
@@ -67,7 +67,7 @@ TEST(Learner, WritesOneFlushedRowPerTrial) {
   });
   const auto rows = lines(dir.path / "log.csv");
   ASSERT_EQ(rows.size(), 21u);
-  EXPECT_EQ(rows[0], Learner::log_header());
+  EXPECT_EQ(rows[0], learner.log_header());
   EXPECT_EQ(rows[0].substr(0, 54), "trial,reward,baseline,w1,w2,w3,w4,w5,z1,z2,z3,z4,z5,st");
   for (std::size_t i = 1; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i].substr(0, rows[i].find(',')), std::to_string(i));
@@ -147,7 +147,9 @@ TEST(Learner, StrokeBeyondTheEnvelopeIsRejectedBeforeTheRig) {
   TempDir dir;
   AnalyticRig rig;
   // The square's peak speed is 0.42 m/s, the sine's 0.19 m/s: this envelope rejects the start.
-  Learner learner(rig, kStroke, make_optimizer(), {.trials = 30}, {}, {.max_abs_velocity_m_s = 0.3});
+  Learner learner(
+      rig, kStroke, make_optimizer(),
+      {.trials = 30, .envelope = wpg::SafetyEnvelopeParams{.max_abs_velocity_m_s = 0.3}});
   learner.set_log(dir.path / "log.csv");
   const auto summary = learner.run();
   EXPECT_EQ(summary.rejected, 30u);
@@ -218,7 +220,9 @@ TEST(Learner, AStrokeTheRigRefusesIsLoggedAsRejectedAndTheRunGoesOn) {
   TempDir dir;
   AnalyticRig rig;
   rig.limits().max_abs_velocity_m_s = 0.2;  // the envelope allows 0.8 m/s, the rig does not
-  Learner learner(rig, kStroke, make_optimizer(), {.trials = 4});
+  Learner learner(
+      rig, kStroke, make_optimizer(),
+      {.trials = 4, .envelope = wpg::SafetyEnvelopeParams{.max_abs_velocity_m_s = 0.8}});
   learner.set_log(dir.path / "log.csv");
   const auto w0 = learner.optimizer().parameters();
   const auto summary = learner.run();

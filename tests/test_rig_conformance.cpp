@@ -751,8 +751,7 @@ const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
 
 template <class Rig>
 wpg::RunSummary learn(Rig& rig, const fs::path& log, std::uint64_t trials, bool resume = false) {
-  wpg::Learner<Rig, Optimizer> learner(rig, kStroke, make_optimizer(), {.trials = trials}, {}, {},
-                                       kSeed);
+  wpg::Learner learner(rig, kStroke, make_optimizer(), {.trials = trials, .seed = kSeed});
   learner.set_log(log);
   learner.set_checkpoint(fs::path(log) += ".ckpt");
   if (resume)

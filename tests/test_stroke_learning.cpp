@@ -17,12 +17,9 @@ using Parameters = wpg::SymmetricStroke::Parameters;
 Parameters learn(std::uint64_t seed) {
   const auto w0 = wpg::SymmetricStroke::square();
   wpg::MockPlate plate({.seed = seed});
-  using Optimizer = wpg::ShellWeightPerturbation<5>;
-  wpg::Learner<wpg::MockPlate, Optimizer> learner(
-      plate, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0),
-      {.trials = 400},
-      {.plate_mass_kg = plate.info().plate_mass_kg, .lever_radius_m = plate.info().lever_radius_m}, {},
-      seed);
+  wpg::Learner learner(plate, wpg::SymmetricStroke(),
+                       wpg::StrokeLearningParams{}.shell_optimizer(w0),
+                       {.trials = 400, .seed = seed});
   EXPECT_EQ(learner.run().reason, wpg::StopReason::completed);
   return learner.optimizer().parameters();
 }

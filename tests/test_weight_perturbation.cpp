@@ -112,7 +112,7 @@ TEST(WeightPerturbation, EvaluatedBaselineAsksForWThenWPlusZ) {
   for (int round = 0; round < 3; ++round) {
     const V w = wp.parameters();
     EXPECT_EQ(wp.ask(rng), w);  // first the centre
-    EXPECT_EQ(wp.pending(), decltype(wp)::Pending::Center);
+    EXPECT_EQ(wp.pending(), decltype(wp)::Pending::center);
     const double jw = cost(w);
     wp.tell(jw);
     EXPECT_EQ(wp.parameters(), w);  // no update yet

@@ -62,14 +62,15 @@ std::string to_text(const T& value) {
   }
 }
 
-/// Throws InvalidArgument "<component>: <field> must be <requirement> (got <value>)".
-template <class T>
+/// Throws Error (InvalidArgument or a type derived from it)
+/// "<component>: <field> must be <requirement> (got <value>)".
+template <class Error = InvalidArgument, class T>
 [[noreturn]] void fail(std::string_view component, std::string_view field,
                        std::string_view requirement, const T& value) {
   std::string message;
   message.append(component).append(": ").append(field).append(" must be ");
   message.append(requirement).append(" (got ").append(to_text(value)).append(")");
-  throw InvalidArgument(message);
+  throw Error(message);
 }
 
 inline void require_finite(std::string_view component, std::string_view field, double value) {

@@ -4,11 +4,14 @@
 #pragma once
 
 #include <cmath>
+#include <utility>
 
 #include <wpg/baseline/baseline.hpp>
 #include <wpg/core/error.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
+#include <wpg/sampling/gaussian_sampler.hpp>
+#include <wpg/sampling/sampler.hpp>
 #include <wpg/sampling/shell_sampler.hpp>
 
 namespace wpg {
@@ -23,19 +26,22 @@ namespace wpg {
 /// 20 runs end at >= 95 % of the optimum (eta = 0.15, 0.3, 0.5), at 10 % and eta = 0.15 all 20
 /// do (docs/learning.md, "The radius").
 struct StrokeLearningParams {
-  /// Shell radius as a fraction of |w|; a Gaussian of the same RMS magnitude has
-  /// sigma = radius_fraction |w| / sqrt(5).
+  /// Shell radius as a fraction of |w|.
   double radius_fraction = 0.10;
+  /// Gaussian sigma per component as a fraction of |w|; 0: radius_fraction / sqrt(5), the same
+  /// RMS magnitude as the shell.
+  double sigma_fraction = 0.0;
   /// eta in dw = eta (J - b) z, for rewards of order 1-10 (the inverse cost of transport).
   double learning_rate = 0.15;
   /// gamma of the moving-average baseline.
   double baseline_gamma = 0.2;
 
   void validate() const {
-    detail::require_positive("StrokeLearningParams", "radius_fraction", radius_fraction);
-    detail::require_positive("StrokeLearningParams", "learning_rate", learning_rate);
-    detail::require_in_half_open("StrokeLearningParams", "baseline_gamma", baseline_gamma, 0.0,
-                                 1.0);
+    constexpr const char* kWho = "StrokeLearningParams";
+    detail::require_positive(kWho, "radius_fraction", radius_fraction);
+    detail::require_non_negative(kWho, "sigma_fraction", sigma_fraction);
+    detail::require_positive(kWho, "learning_rate", learning_rate);
+    detail::require_in_half_open(kWho, "baseline_gamma", baseline_gamma, 0.0, 1.0);
   }
 
   /// The WP settings for maximising the reward from w0. Throws InvalidArgument naming the field
@@ -48,18 +54,35 @@ struct StrokeLearningParams {
     return {.learning_rate = learning_rate, .goal = Goal::maximize, .fixed_norm = w0.norm()};
   }
 
-  /// The shell-sampling optimiser of the paper's final configuration, starting at w0.
-  ShellWeightPerturbation<5> shell_optimizer(const SymmetricStroke::Parameters& w0) const {
-    const WeightPerturbationParams<5> settings = update(w0);  // checks before the sampler does
-    return {w0, ShellSampler<5>(radius_fraction * w0.norm()), settings,
-            MovingAverageBaseline(baseline_gamma)};
+  /// The shell of radius radius_fraction |w0|.
+  ShellSampler<5> shell_sampler(const SymmetricStroke::Parameters& w0) const {
+    (void)update(w0);  // names a bad setting before the sampler does
+    return ShellSampler<5>(radius_fraction * w0.norm());
   }
 
-  /// The same with Gaussian sampling of matched RMS magnitude (the comparison of paper Fig. 5).
+  /// The Gaussian of sigma sigma_fraction |w0| (by default of the shell's RMS magnitude).
+  GaussianSampler<5> gaussian_sampler(const SymmetricStroke::Parameters& w0) const {
+    (void)update(w0);
+    const double fraction =
+        sigma_fraction > 0.0 ? sigma_fraction : radius_fraction / std::sqrt(5.0);
+    return GaussianSampler<5>(fraction * w0.norm());
+  }
+
+  /// WP from w0 with these settings, any sampler and any baseline.
+  template <Sampler S, Baseline B>
+  WeightPerturbation<S, B> optimizer(const SymmetricStroke::Parameters& w0, S sampler,
+                                     B baseline) const {
+    return {w0, std::move(sampler), update(w0), std::move(baseline)};
+  }
+
+  /// The shell-sampling optimiser of the paper's final configuration, starting at w0.
+  ShellWeightPerturbation<5> shell_optimizer(const SymmetricStroke::Parameters& w0) const {
+    return optimizer(w0, shell_sampler(w0), MovingAverageBaseline(baseline_gamma));
+  }
+
+  /// The same with Gaussian sampling (the comparison of paper Fig. 5).
   GaussianWeightPerturbation<5> gaussian_optimizer(const SymmetricStroke::Parameters& w0) const {
-    const WeightPerturbationParams<5> settings = update(w0);
-    return {w0, GaussianSampler<5>(radius_fraction * w0.norm() / std::sqrt(5.0)), settings,
-            MovingAverageBaseline(baseline_gamma)};
+    return optimizer(w0, gaussian_sampler(w0), MovingAverageBaseline(baseline_gamma));
   }
 };
 

@@ -16,6 +16,7 @@
 #include <wpg/core/error.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/detail/text_io.hpp>
+#include <wpg/learning/optimizer.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>
 #include <wpg/sampling/shell_sampler.hpp>
@@ -100,7 +101,7 @@ class WeightPerturbation {
   using Params = WeightPerturbationParams<Dim>;
 
   /// What the pending candidate is.
-  enum class Pending : std::uint8_t { None = 0, Center = 1, Perturbed = 2 };
+  enum class Pending : std::uint8_t { none = 0, center = 1, perturbed = 2 };
 
   /// Throws InvalidArgument if the parameters are invalid, w0 is not finite or its size differs
   /// from the sampler's, w0 is zero while `fixed_norm` is set, or w0 lies outside the bounds.
@@ -131,18 +132,18 @@ class WeightPerturbation {
   /// The candidate to evaluate next: w + z, or w when the baseline needs J(w) first.
   template <std::uniform_random_bit_generator G>
   const VectorType& ask(G& rng) {
-    if (m_pending != Pending::None)
+    if (m_pending != Pending::none)
       return m_candidate;
     if constexpr (B::evaluates_center) {
       if (!m_center_done) {
         m_candidate = m_w;
-        m_pending = Pending::Center;
+        m_pending = Pending::center;
         return m_candidate;
       }
     }
     m_sampler.draw(rng, m_z);
     m_candidate = m_w + m_z;
-    m_pending = Pending::Perturbed;
+    m_pending = Pending::perturbed;
     return m_candidate;
   }
 
@@ -151,22 +152,36 @@ class WeightPerturbation {
   /// be finite (or, with `fixed_norm`, not normalisable), and LogicError without a pending ask();
   /// in all these cases nothing changes and the candidate stays pending.
   void tell(double value) {
+    if (try_tell(value))
+      return;
     constexpr const char* kPending =
         "; the candidate is still pending, so re-evaluate it or discard the trial";
-    if (m_pending == Pending::None) {
-      throw LogicError("WeightPerturbation::tell: no pending candidate; call ask() first");
-    }
     if (!std::isfinite(value)) {
       throw InvalidArgument("WeightPerturbation::tell: value must be finite (got " +
                             detail::to_text(value) + ")" + kPending);
     }
+    throw InvalidArgument("WeightPerturbation::tell: value " + detail::to_text(value) +
+                          " gives an update that is not finite with learning_rate " +
+                          detail::to_text(m_params.learning_rate) +
+                          "; scale J or the learning rate down, or set max_step_norm" + kPending);
+  }
+
+  /// tell() for a value that may be unusable, as an outcome rather than an error: false, with
+  /// nothing changed and the candidate still pending, for a value that is not finite or gives an
+  /// update that is not. Throws LogicError without a pending ask().
+  [[nodiscard]] bool try_tell(double value) {
+    if (m_pending == Pending::none) {
+      throw LogicError("WeightPerturbation::tell: no pending candidate; call ask() first");
+    }
+    if (!std::isfinite(value))
+      return false;
     if constexpr (B::evaluates_center) {
-      if (m_pending == Pending::Center) {
+      if (m_pending == Pending::center) {
         ++m_trials;
         m_baseline.observe_center(value);
         m_center_done = true;
-        m_pending = Pending::None;
-        return;
+        m_pending = Pending::none;
+        return true;
       }
     }
     const double baseline = m_baseline.value().value_or(value);
@@ -180,10 +195,7 @@ class WeightPerturbation {
     m_candidate = m_w + scale * m_z;
     if (!std::isfinite(step_norm) || !project(m_candidate)) {
       m_candidate = m_w + m_z;
-      throw InvalidArgument("WeightPerturbation::tell: value " + detail::to_text(value) +
-                            " gives an update that is not finite with learning_rate " +
-                            detail::to_text(m_params.learning_rate) +
-                            "; scale J or the learning rate down, or set max_step_norm" + kPending);
+      return false;
     }
     ++m_trials;
     m_center_done = false;
@@ -192,14 +204,15 @@ class WeightPerturbation {
     m_w = m_candidate;
     m_baseline.observe(value);
     ++m_updates;
-    m_pending = Pending::None;
+    m_pending = Pending::none;
+    return true;
   }
 
   /// Drops the pending candidate without an update, for a trial that produced no usable value
   /// (a stroke rejected by a safety check, a NaN reward from a broken sensor). The next ask()
   /// draws a fresh perturbation; with an evaluating baseline, a dropped measurement of w is asked
   /// for again. Nothing else changes.
-  void discard() noexcept { m_pending = Pending::None; }
+  void discard() noexcept { m_pending = Pending::none; }
 
   /// The current parameters w.
   const VectorType& parameters() const noexcept { return m_w; }
@@ -253,7 +266,7 @@ class WeightPerturbation {
     // A baseline that never measures J(w) cannot be waiting for it or have it done.
     const bool center_fits =
         B::evaluates_center ||
-        (pending != static_cast<std::uint64_t>(Pending::Center) && center_done == 0);
+        (pending != static_cast<std::uint64_t>(Pending::center) && center_done == 0);
     if (next.m_w.size() != m_w.size() || next.m_z.size() != m_w.size() ||
         next.m_step.size() != m_w.size() || pending > 2 || center_done > 1 || !center_fits ||
         !next.m_w.allFinite() || !next.m_z.allFinite() || !next.m_step.allFinite() ||
@@ -263,7 +276,7 @@ class WeightPerturbation {
     next.m_pending = static_cast<Pending>(pending);
     next.m_center_done = center_done == 1;
     next.m_candidate =
-        next.m_pending == Pending::Perturbed ? VectorType(next.m_w + next.m_z) : next.m_w;
+        next.m_pending == Pending::perturbed ? VectorType(next.m_w + next.m_z) : next.m_w;
     *this = std::move(next);
   }
 
@@ -307,7 +320,7 @@ class WeightPerturbation {
   VectorType m_candidate;
   VectorType m_step;
   double m_last_baseline = 0.0;
-  Pending m_pending = Pending::None;
+  Pending m_pending = Pending::none;
   bool m_center_done = false;
   std::uint64_t m_trials = 0;
   std::uint64_t m_updates = 0;
@@ -320,5 +333,8 @@ using ShellWeightPerturbation = WeightPerturbation<ShellSampler<N>, B>;
 /// WP with Gaussian sampling (the REINFORCE special case, paper sec. 4.1).
 template <int N = Dynamic, Baseline B = MovingAverageBaseline>
 using GaussianWeightPerturbation = WeightPerturbation<GaussianSampler<N>, B>;
+
+static_assert(AskTellOptimizer<ShellWeightPerturbation<5>>);
+static_assert(AskTellOptimizer<GaussianWeightPerturbation<Dynamic, EvaluatedBaseline>>);
 
 }  // namespace wpg

@@ -6,7 +6,7 @@
 #include <string>
 
 #include <wpg/core/error.hpp>
-#include <wpg/policy/symmetric_stroke.hpp>
+#include <wpg/policy/policy.hpp>
 
 namespace wpg {
 
@@ -40,7 +40,7 @@ struct SafetyViolation {
   }
 };
 
-/// Checks the exact peaks of a StrokeWaveform (not a sampling of it) against limits.
+/// Checks the exact peaks of a PeriodicWaveform (not a sampling of it) against limits.
 class SafetyEnvelope {
  public:
   explicit SafetyEnvelope(SafetyEnvelopeParams params = {}) : m_params(params) {
@@ -51,11 +51,13 @@ class SafetyEnvelope {
 
   /// The first violated limit, or nothing if the stroke is inside the envelope (up to rounding:
   /// detail::within_limit()).
-  std::optional<SafetyViolation> check(const StrokeWaveform& z) const noexcept {
+  template <PeriodicWaveform W>
+  std::optional<SafetyViolation> check(const W& z) const noexcept {
     if (const double v = z.amplitude(); !detail::within_limit(v, m_params.max_abs_z_m)) {
       return SafetyViolation{"|z|", v, m_params.max_abs_z_m};
     }
-    if (const double v = z.peak_velocity(); !detail::within_limit(v, m_params.max_abs_velocity_m_s)) {
+    if (const double v = z.peak_velocity();
+        !detail::within_limit(v, m_params.max_abs_velocity_m_s)) {
       return SafetyViolation{"|z'|", v, m_params.max_abs_velocity_m_s};
     }
     if (const double v = z.peak_acceleration();

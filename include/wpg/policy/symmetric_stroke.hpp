@@ -9,6 +9,7 @@
 #include <wpg/core/error.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/policy/periodic_cubic_spline.hpp>
+#include <wpg/policy/policy.hpp>
 
 namespace wpg {
 
@@ -78,6 +79,8 @@ class SymmetricStroke {
   }
 
   const SymmetricStrokeParams& params() const noexcept { return m_params; }
+  /// The number of parameters, kParameters.
+  static constexpr Index dimension() noexcept { return kParameters; }
 
   /// The 12 knot values per period (z at t = kT/12, k = 0..11) before scaling.
   static Vector<kKnots> knot_values(const Parameters& w) noexcept {
@@ -128,5 +131,8 @@ class SymmetricStroke {
  private:
   SymmetricStrokeParams m_params;
 };
+
+static_assert(PeriodicWaveform<StrokeWaveform>);
+static_assert(Policy<SymmetricStroke>);
 
 }  // namespace wpg

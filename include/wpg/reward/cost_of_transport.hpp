@@ -3,17 +3,22 @@
 /// the reward, from the measured signals of a StrokeRecord.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Core>
 
 #include <wpg/core/error.hpp>
 #include <wpg/core/types.hpp>
 #include <wpg/reward/lowpass.hpp>
+#include <wpg/reward/reward.hpp>
 #include <wpg/reward/sampled_calculus.hpp>
+#include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
 
 namespace wpg {
@@ -68,6 +73,12 @@ struct CostOfTransportParams {
   /// on MockPlate uses 0.59 J (the optimum) to 3.3 J (the square) at 3 cm and 1 s
   /// (docs/mock-plate.md); 1e-9 J is far below any measurable stroke.
   double energy_floor_j = 1e-9;
+
+  /// The defaults with the plate's mass and lever radius taken from what `info` reports: the
+  /// parameters of the rig's own reward.
+  static CostOfTransportParams of_rig(const RigInfo& info) noexcept {
+    return {.plate_mass_kg = info.plate_mass_kg, .lever_radius_m = info.lever_radius_m};
+  }
 
   /// Throws InvalidArgument naming the first bad field.
   void validate() const {
@@ -155,6 +166,11 @@ class CostOfTransport {
 
   /// Throws InvalidArgument if `params` is invalid.
   explicit CostOfTransport(const Params& params = {}) : m_params(params) { m_params.validate(); }
+  /// The reward of the rig described by `info`: Params::of_rig(info). The Learner builds its
+  /// default reward this way (RewardOfRig).
+  static CostOfTransport of_rig(const RigInfo& info) {
+    return CostOfTransport(Params::of_rig(info));
+  }
 
   const Params& params() const noexcept { return m_params; }
 
@@ -172,6 +188,29 @@ class CostOfTransport {
       compute(record, [&record](Index i) { return record.time_s(i); });
     }
     return m_result;
+  }
+
+  /// The Reward concept's view of evaluate(): the reward 1 / c_mt with status ok or no_energy,
+  /// and the diagnostics energy_j and distance_m; a record evaluate() refuses is invalid_record
+  /// with its message.
+  void score(const StrokeRecord& record, RewardResult& result) {
+    try {
+      const CostOfTransportBreakdown& b = evaluate(record);
+      result.status =
+          b.status == CostOfTransportStatus::ok ? RewardStatus::ok : RewardStatus::no_energy;
+      result.value = b.reward();
+      result.diagnostics[0] = b.energy_j;
+      result.diagnostics[1] = b.distance_m;
+    } catch (const InvalidArgument& e) {  // a malformed record: evaluate() checks nothing else
+      result.status = RewardStatus::invalid_record;
+      result.detail = e.what();
+    }
+  }
+
+  /// The diagnostics score() reports: "energy_j" (E) and "distance_m" (d).
+  static std::span<const std::string_view> diagnostic_names() noexcept {
+    static constexpr std::array<std::string_view, 2> kNames{"energy_j", "distance_m"};
+    return kNames;
   }
 
   /// Shorthand for evaluate(record).reward().
@@ -239,8 +278,9 @@ class CostOfTransport {
                           integrate_periods(time, m_x_rate, window, m_result.period_distance_m);
     m_result.period_distance_m *= m_params.lever_radius_m;
     m_result.weight_n = m_params.plate_mass_kg * m_params.gravity_m_s2;
-    m_result.status = m_result.energy_j > m_params.energy_floor_j ? CostOfTransportStatus::ok
-                                                                  : CostOfTransportStatus::no_energy;
+    m_result.status = m_result.energy_j > m_params.energy_floor_j
+                          ? CostOfTransportStatus::ok
+                          : CostOfTransportStatus::no_energy;
   }
 
   /// (Re)builds the filter when the sample rate changes, and checks that the record is
@@ -283,5 +323,7 @@ class CostOfTransport {
   Eigen::VectorXd m_z_rate, m_x_rate;
   CostOfTransportBreakdown m_result;
 };
+
+static_assert(RewardOfRig<CostOfTransport>);
 
 }  // namespace wpg

@@ -12,9 +12,9 @@
 ///   the concept itself has no seed.
 ///
 /// Two kinds of failure are kept apart (docs/guide.md, "Conventions", "Two tiers of checks"): a
-/// trajectory that breaks the rig's limits is bad input and throws InvalidArgument before anything
-/// moves; a fault during a run (a timeout, a tracking error, an emergency stop) is an expected
-/// outcome and comes back as a RigStatus value.
+/// trajectory that breaks the rig's limits is bad input and throws TrajectoryRejected (an
+/// InvalidArgument) before anything moves; a fault during a run (a timeout, a tracking error, an
+/// emergency stop) is an expected outcome and comes back as a RigStatus value.
 #pragma once
 
 #include <cmath>
@@ -30,6 +30,15 @@
 #include <wpg/rig/stroke_record.hpp>
 
 namespace wpg {
+
+/// A trajectory or request a rig refuses before anything moves, because it breaks the rig's
+/// limits (check_trajectory()). It is bad input to the rig, and an InvalidArgument; a Learner,
+/// whose candidates may stray beyond the limits, catches this type alone and logs the trial as
+/// rejected, so that any other error still reaches the caller.
+class TrajectoryRejected : public InvalidArgument {
+ public:
+  using InvalidArgument::InvalidArgument;
+};
 
 /// The heave limits a trajectory must respect, checked on its sampled setpoints.
 struct RigLimits {
@@ -160,7 +169,8 @@ class [[nodiscard]] RigStatus {
 
 /// A rig that plays periodic heave trajectories and measures the plate:
 /// - `info()`: its sample rate, plate mass, lever radius and limits (RigInfo);
-/// - `run(setpoints, request, record)`: checks the trajectory (throws InvalidArgument on bad input
+/// - `run(setpoints, request, record)`: checks the trajectory (throws TrajectoryRejected on bad
+/// input
 ///   before anything moves, see check_trajectory()), plays it, fills the caller's StrokeRecord
 ///   (reusing its storage) with the recorded periods, and returns a RigStatus;
 /// - `stop()`: brings the heave to rest at a safe position; safe to call at any time, also after
@@ -173,31 +183,38 @@ concept RigInterface = requires(R& rig, const R& const_rig, std::span<const doub
   { rig.stop() } -> std::same_as<RigStatus>;
 };
 
-/// The part of check_trajectory() that depends on the request alone: throws InvalidArgument
+/// The part of check_trajectory() that depends on the request alone: throws TrajectoryRejected
 /// naming the problem if the period is outside the rig's range or not a whole number of
 /// samples, or the period counts are out of range. Returns the samples per period. A Learner
 /// calls it once at construction, so a run never starts with a request every trial would fail.
 inline std::size_t check_request(const RigInfo& info, const RunRequest& request) {
   constexpr const char* kWho = "RigInterface::run";
   const RigLimits& lim = info.limits;
-  detail::require_in_closed(kWho, "request.period_s", request.period_s, lim.min_period_s,
-                            lim.max_period_s);
+  if (!(request.period_s >= lim.min_period_s && request.period_s <= lim.max_period_s)) {
+    detail::fail<TrajectoryRejected>(
+        kWho, "request.period_s",
+        "in [" + detail::to_text(lim.min_period_s) + ", " + detail::to_text(lim.max_period_s) + "]",
+        request.period_s);
+  }
   if (request.periods < 1)
-    detail::fail(kWho, "request.periods", ">= 1", request.periods);
+    detail::fail<TrajectoryRejected>(kWho, "request.periods", ">= 1", request.periods);
   if (request.settling_periods < 0)
-    detail::fail(kWho, "request.settling_periods", ">= 0", request.settling_periods);
+    detail::fail<TrajectoryRejected>(kWho, "request.settling_periods", ">= 0",
+                                     request.settling_periods);
   if (request.periods > lim.max_periods - request.settling_periods)
-    detail::fail(kWho, "request.periods + request.settling_periods",
-                 "<= limits.max_periods = " + std::to_string(lim.max_periods),
-                 static_cast<long long>(request.periods) + request.settling_periods);
+    detail::fail<TrajectoryRejected>(
+        kWho, "request.periods + request.settling_periods",
+        "<= limits.max_periods = " + std::to_string(lim.max_periods),
+        static_cast<long long>(request.periods) + request.settling_periods);
   const std::size_t n = info.samples_per_period(request.period_s);
   if (n == 0)
-    detail::fail(kWho, "request.period_s * sample_rate_hz", "a whole number of samples",
-                 request.period_s * info.sample_rate_hz);
+    detail::fail<TrajectoryRejected>(kWho, "request.period_s * sample_rate_hz",
+                                     "a whole number of samples",
+                                     request.period_s * info.sample_rate_hz);
   return n;
 }
 
-/// The check every RigInterface model applies before a run: throws InvalidArgument naming the
+/// The check every RigInterface model applies before a run: throws TrajectoryRejected naming the
 /// problem if the request is malformed (check_request()), if `setpoints` does not hold exactly
 /// one period of samples, or if any setpoint is non-finite or breaks a limit (|z| up to
 /// rounding, detail::within_limit(), so that a stroke scaled to a peak equal to the limit
@@ -210,46 +227,48 @@ inline void check_trajectory(const RigInfo& info, std::span<const double> setpoi
   const RigLimits& lim = info.limits;
   const std::size_t n = check_request(info, request);
   if (setpoints.size() != n)
-    detail::fail(kWho, "setpoints length",
-                 "period_s * sample_rate_hz = " + std::to_string(n) +
-                     " (one period sampled at the rig's rate)",
-                 setpoints.size());
+    detail::fail<TrajectoryRejected>(kWho, "setpoints length",
+                                     "period_s * sample_rate_hz = " + std::to_string(n) +
+                                         " (one period sampled at the rig's rate)",
+                                     setpoints.size());
   const auto at = [&](std::size_t i) { return "setpoints[" + std::to_string(i) + "]"; };
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(setpoints[i]))
-      detail::fail(kWho, at(i), "finite", setpoints[i]);
+      detail::fail<TrajectoryRejected>(kWho, at(i), "finite", setpoints[i]);
     if (!detail::within_limit(std::abs(setpoints[i]), lim.max_abs_z_m))
-      detail::fail(kWho, "|" + at(i) + "|",
-                   "<= limits.max_abs_z_m = " + detail::to_text(lim.max_abs_z_m) + " m",
-                   setpoints[i]);
+      detail::fail<TrajectoryRejected>(
+          kWho, "|" + at(i) + "|",
+          "<= limits.max_abs_z_m = " + detail::to_text(lim.max_abs_z_m) + " m", setpoints[i]);
   }
   const double fs = info.sample_rate_hz;
   const double start_velocity = (setpoints[0] - held_z_m) * fs;
   if (!(std::abs(start_velocity) <= lim.max_abs_velocity_m_s))
-    detail::fail(kWho, "(setpoints[0] - held z " + detail::to_text(held_z_m) + ") * f_s",
-                 "<= limits.max_abs_velocity_m_s = " + detail::to_text(lim.max_abs_velocity_m_s) +
-                     " m/s; start the trajectory where the rig holds the heave",
-                 start_velocity);
+    detail::fail<TrajectoryRejected>(
+        kWho, "(setpoints[0] - held z " + detail::to_text(held_z_m) + ") * f_s",
+        "<= limits.max_abs_velocity_m_s = " + detail::to_text(lim.max_abs_velocity_m_s) +
+            " m/s; start the trajectory where the rig holds the heave",
+        start_velocity);
   for (std::size_t i = 0; i < n; ++i) {
     const double prev = setpoints[(i + n - 1) % n];
     const double next = setpoints[(i + 1) % n];
     const double velocity = (next - setpoints[i]) * fs;
     if (!(std::abs(velocity) <= lim.max_abs_velocity_m_s))
-      detail::fail(
+      detail::fail<TrajectoryRejected>(
           kWho, "velocity after " + at(i),
           "<= limits.max_abs_velocity_m_s = " + detail::to_text(lim.max_abs_velocity_m_s) + " m/s",
           velocity);
     const double acceleration = (next - 2.0 * setpoints[i] + prev) * fs * fs;
     if (!(std::abs(acceleration) <= lim.max_abs_acceleration_m_s2))
-      detail::fail(kWho, "acceleration at " + at(i),
-                   "<= limits.max_abs_acceleration_m_s2 = " +
-                       detail::to_text(lim.max_abs_acceleration_m_s2) + " m/s^2",
-                   acceleration);
+      detail::fail<TrajectoryRejected>(kWho, "acceleration at " + at(i),
+                                       "<= limits.max_abs_acceleration_m_s2 = " +
+                                           detail::to_text(lim.max_abs_acceleration_m_s2) +
+                                           " m/s^2",
+                                       acceleration);
   }
 }
 
 /// Samples one period of the waveform `z` (any callable double -> double, in metres) at the rig's
-/// rate: setpoints[i] = z(i / f_s) for i < T f_s. Throws InvalidArgument if T f_s is not a whole
+/// rate: setpoints[i] = z(i / f_s) for i < T f_s. Throws TrajectoryRejected if T f_s is not a whole
 /// number of samples. Reuses the storage of `setpoints` when its size is unchanged.
 template <class Waveform>
 requires std::invocable<const Waveform&, double>
@@ -257,8 +276,8 @@ void sample_trajectory(const Waveform& z, double period_s, const RigInfo& info,
                        std::vector<double>& setpoints) {
   const std::size_t n = info.samples_per_period(period_s);
   if (n == 0)
-    detail::fail("sample_trajectory", "period_s * sample_rate_hz", "a whole number of samples",
-                 period_s * info.sample_rate_hz);
+    detail::fail<TrajectoryRejected>("sample_trajectory", "period_s * sample_rate_hz",
+                                     "a whole number of samples", period_s * info.sample_rate_hz);
   setpoints.resize(n);
   for (std::size_t i = 0; i < n; ++i)
     setpoints[i] = z(static_cast<double>(i) / info.sample_rate_hz);

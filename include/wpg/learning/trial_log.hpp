@@ -1,0 +1,219 @@
+/// @file
+/// @brief TrialLog: the Learner's CSV trial log, one flushed row per trial, cut back to the
+/// checkpoint on resume, and read back by the tools that plot it.
+#pragma once
+
+#include <charconv>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <span>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <wpg/core/error.hpp>
+#include <wpg/core/types.hpp>
+#include <wpg/detail/file_io.hpp>
+#include <wpg/detail/text_io.hpp>
+#include <wpg/learning/trial.hpp>
+
+namespace wpg {
+
+/// The trial log: a CSV file with the header
+/// `trial,reward,baseline,w1..wN,z1..zN,status,<the reward's diagnostics>,detail`
+/// and one row per trial, each appended and flushed as the trial ends. Numbers are written in
+/// the shortest text that parses back to the same double, so every cell round-trips; commas and
+/// newlines in `detail` become semicolons. For the default CostOfTransport reward the diagnostics
+/// are `energy_j,distance_m`.
+class TrialLog {
+ public:
+  /// One row read back by read().
+  struct Row {
+    std::uint64_t trial = 0;
+    double reward = 0.0;
+    double baseline = 0.0;
+    Eigen::VectorXd w, z;
+    std::string status;
+    std::vector<double> diagnostics;
+    std::string detail;
+  };
+
+  /// A log for a policy of `dimension` parameters and a reward with these diagnostics.
+  TrialLog(Index dimension, std::span<const std::string_view> diagnostics)
+      : m_header(header(dimension, diagnostics)), m_diagnostics(diagnostics.size()) {}
+
+  /// The header row (without its newline).
+  static std::string header(Index dimension, std::span<const std::string_view> diagnostics) {
+    std::string text = "trial,reward,baseline";
+    for (const char* prefix : {",w", ",z"}) {
+      for (Index i = 1; i <= dimension; ++i)
+        text.append(prefix).append(std::to_string(i));
+    }
+    text += ",status";
+    for (const std::string_view name : diagnostics)
+      text.append(",").append(name);
+    return text + ",detail";
+  }
+  const std::string& header() const noexcept { return m_header; }
+
+  bool is_open() const noexcept { return m_file.is_open(); }
+  const std::filesystem::path& path() const noexcept { return m_path; }
+
+  /// Starts a new log at `path` holding just the header. Throws IoError if a file is there
+  /// already, unless `overwrite`, or if it cannot be written.
+  void create(const std::filesystem::path& path, bool overwrite) {
+    if (!overwrite && std::filesystem::exists(path)) {
+      throw IoError("trial log '" + path.string() +
+                    "' exists; resume that run, write the log elsewhere, or overwrite it");
+    }
+    replace(path, m_header + "\n");
+  }
+
+  /// Continues the log at `path` after `rows` trials: keeps its header and first `rows` complete
+  /// rows and drops the rest (a run killed after its log row but before its checkpoint leaves a
+  /// row too many, and perhaps a torn last line). Throws IoError if it cannot be read or
+  /// written, FormatError if its header differs or it holds fewer rows.
+  void resume(const std::filesystem::path& path, std::uint64_t rows) {
+    std::ifstream in(path);
+    if (!in) {
+      throw IoError("cannot read trial log '" + path.string() +
+                    "' to resume; it must be the log of the checkpointed run");
+    }
+    std::string line;
+    if (!std::getline(in, line) || line != m_header) {
+      throw FormatError("trial log '" + path.string() + "' does not start with the header '" +
+                        m_header + "'; it is not the log of this run");
+    }
+    std::string kept = m_header + "\n";
+    std::uint64_t complete = 0;
+    while (complete < rows && std::getline(in, line) && !in.eof()) {
+      kept += line + "\n";
+      ++complete;
+    }
+    if (complete < rows) {
+      throw FormatError("trial log '" + path.string() + "' holds " + std::to_string(complete) +
+                        " complete rows but the checkpoint is at trial " + std::to_string(rows) +
+                        "; they belong to different runs");
+    }
+    replace(path, kept);
+  }
+
+  /// Appends the row of `r` and flushes it. Throws IoError if it cannot be written.
+  void append(const TrialResult& r) {
+    auto& os = m_text;
+    os.clear_text();
+    os << r.trial << ',';
+    detail::write_double(os, r.reward);
+    os << ',';
+    detail::write_double(os, r.baseline);
+    for (const Eigen::VectorXd* v : {&r.w, &r.z}) {
+      for (Index i = 0; i < v->size(); ++i) {
+        os << ',';
+        detail::write_double(os, (*v)(i));
+      }
+    }
+    os << ',' << to_string(r.status) << ',';
+    for (std::size_t i = 0; i < m_diagnostics; ++i) {
+      detail::write_double(os, r.diagnostics[i]);
+      os << ',';
+    }
+    for (char c : r.detail)
+      os.put(c == ',' || c == '\n' ? ';' : c);
+    os << '\n';
+    if (!m_file.append(os.str()))
+      detail::fail_io("cannot append to trial log", m_path);
+  }
+
+  /// Reads a whole log back. Throws IoError if it cannot be read, FormatError naming the line
+  /// and the cell if it is not a trial log.
+  static std::vector<Row> read(const std::filesystem::path& path) {
+    std::ifstream in(path);
+    if (!in)
+      throw IoError("cannot read trial log '" + path.string() + "'");
+    std::string line;
+    std::getline(in, line);
+    const std::vector<std::string_view> names = split(line);
+    Index dimension = 0;
+    while (3 + static_cast<std::size_t>(dimension) < names.size() &&
+           names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
+      ++dimension;
+    const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension);
+    if (names.size() < fixed || names[0] != "trial" || names.back() != "detail" ||
+        names[fixed - 2] != "status") {
+      throw FormatError("'" + path.string() + "' does not start with a trial log header");
+    }
+    std::vector<Row> rows;
+    for (std::size_t number = 2; std::getline(in, line); ++number) {
+      const std::vector<std::string_view> cells = split(line);
+      const auto where = [&](std::size_t cell) {
+        return "trial log '" + path.string() + "', line " + std::to_string(number) + ", " +
+               std::string(names[std::min(cell, names.size() - 1)]);
+      };
+      if (cells.size() != names.size()) {
+        throw FormatError(where(cells.size()) + ": expected " + std::to_string(names.size()) +
+                          " cells, found " + std::to_string(cells.size()));
+      }
+      const auto number_at = [&](std::size_t cell) { return parse(cells[cell], where(cell)); };
+      Row& row = rows.emplace_back();
+      const std::string_view trial = cells[0];
+      if (std::from_chars(trial.data(), trial.data() + trial.size(), row.trial).ptr !=
+          trial.data() + trial.size())
+        throw FormatError(where(0) + ": '" + std::string(trial) + "' is not a trial number");
+      row.reward = number_at(1);
+      row.baseline = number_at(2);
+      row.w.resize(dimension);
+      row.z.resize(dimension);
+      for (Index i = 0; i < dimension; ++i) {
+        row.w(i) = number_at(3 + static_cast<std::size_t>(i));
+        row.z(i) = number_at(3 + static_cast<std::size_t>(dimension + i));
+      }
+      row.status = cells[fixed - 2];
+      for (std::size_t i = fixed - 1; i + 1 < cells.size(); ++i)
+        row.diagnostics.push_back(number_at(i));
+      row.detail = cells.back();
+    }
+    return rows;
+  }
+
+ private:
+  void replace(const std::filesystem::path& path, const std::string& text) {
+    m_file = {};
+    m_path = path;
+    std::filesystem::path tmp = path;
+    tmp += ".tmp";
+    detail::write_file_atomically(path, tmp, text);
+    m_file = detail::AppendFile(path);
+  }
+
+  static std::vector<std::string_view> split(std::string_view line) {
+    std::vector<std::string_view> cells;
+    for (std::size_t start = 0;;) {
+      const std::size_t comma = line.find(',', start);
+      cells.push_back(line.substr(start, comma - start));
+      if (comma == std::string_view::npos)
+        return cells;
+      start = comma + 1;
+    }
+  }
+
+  static double parse(std::string_view cell, const std::string& where) {
+    double value = 0.0;
+    const auto result = std::from_chars(cell.data(), cell.data() + cell.size(), value);
+    if (result.ec != std::errc{} || result.ptr != cell.data() + cell.size())
+      throw FormatError(where + ": '" + std::string(cell) + "' is not a number");
+    return value;
+  }
+
+  std::string m_header;
+  std::size_t m_diagnostics = 0;
+  std::filesystem::path m_path;
+  detail::AppendFile m_file;
+  detail::TextStream m_text;
+};
+
+}  // namespace wpg
