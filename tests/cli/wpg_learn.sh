@@ -84,6 +84,19 @@ else
   echo "note: gnuplot is not installed; the --plot check is skipped"
 fi
 
+# The default run writes the log it wrote before the Learner became generic (f48c527), byte for
+# byte: the SHA-256 of `wpg-learn --log L` (400 one-flap trials, seed 1) and of an episodic
+# Gaussian run, both taken from that commit's wpg-learn.
+"$learn" --quiet --log "$dir/default.csv" || fail "the default run failed"
+sha=$(sha256sum "$dir/default.csv" | cut -d' ' -f1)
+[ "$sha" = cb2b2fc8e1c339285098cd8e4f9bddc7b36ea46571ec9520ff68325e53673c0a ] ||
+  fail "the default log changed: SHA-256 $sha"
+"$learn" --quiet --seed 7 --trials 60 --periods-per-trial 3 --settling-periods 2 \
+  --sampler gaussian --log "$dir/gaussian.csv" || fail "the Gaussian run failed"
+sha=$(sha256sum "$dir/gaussian.csv" | cut -d' ' -f1)
+[ "$sha" = bc3b391faedb04cad8df7b7e561fbf80b8d11691850610c0093975045f2f1f35 ] ||
+  fail "the episodic Gaussian log changed: SHA-256 $sha"
+
 # Resume after SIGKILL. Episodic trials make the run long enough to be killed midway.
 args=(--quiet --trials 60 --periods-per-trial 3 --settling-periods 2 --seed 7)
 "$learn" "${args[@]}" --log "$dir/whole.csv" || fail "the uninterrupted run failed"

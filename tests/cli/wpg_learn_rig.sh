@@ -27,7 +27,7 @@ fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 start_sim() {
   stop_sim
   : >"$dir/sim.out"
-  "$sim" --listen tcp://127.0.0.1:0 --seed 7 "$@" >"$dir/sim.out" 2>"$dir/sim.err" &
+  "$sim" --listen tcp://127.0.0.1:0 --seed "${sim_seed:-7}" "$@" >"$dir/sim.out" 2>"$dir/sim.err" &
   sim_pid=$!
   addr=""
   for _ in $(seq 1 200); do
@@ -59,6 +59,16 @@ start_sim && {
   run_learn tcp --rig "$addr"
   [ "$code" -eq 0 ] || fail "the TCP run exited with $code: $(cat "$dir/tcp.out")"
   cmp -s "$dir/mock.csv" "$dir/tcp.csv" || fail "the TCP log differs from the mock plate's"
+}
+
+# 1b. The default 400-trial run over TCP (rig seed 1, learner seed 1) writes, byte for byte, the
+# log that f48c527's wpg-learn wrote against its wpg-rig-sim (the same as its mock run's).
+sim_seed=1 start_sim && {
+  timeout 120 "$learn" --quiet --rig "$addr" --log "$dir/default.csv" >"$dir/default.out" 2>&1 ||
+    fail "the default TCP run failed: $(cat "$dir/default.out")"
+  sha=$(sha256sum "$dir/default.csv" | cut -d' ' -f1)
+  [ "$sha" = cb2b2fc8e1c339285098cd8e4f9bddc7b36ea46571ec9520ff68325e53673c0a ] ||
+    fail "the default TCP log changed: SHA-256 $sha"
 }
 
 # 2. A hardware fault part-way, then resume on a healthy rig.
