@@ -11,6 +11,13 @@ foreach(source IN LISTS WPG_TEST_SOURCES)
                        PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
 
+# The trial log and checkpoint once more on the standard-C++ path of detail/file_io.hpp, the one a
+# non-POSIX system compiles.
+add_executable(test_files_portable test_files.cpp)
+target_compile_definitions(test_files_portable PRIVATE WPG_PORTABLE_FILES)
+target_link_libraries(test_files_portable PRIVATE wpg::wpg wpg_warnings GTest::gtest_main)
+gtest_discover_tests(test_files_portable DISCOVERY_MODE PRE_TEST TEST_PREFIX portable.)
+
 # The package seen from outside: install into a temporary prefix, then configure, build and run a
 # separate consumer project through find_package, add_subdirectory and FetchContent.
 foreach(mode IN ITEMS find_package add_subdirectory fetch_content)

@@ -27,21 +27,23 @@ struct SymmetricStrokeParams {
   }
 };
 
-/// One period of heave motion z(t), produced by SymmetricStroke::waveform(). A value type:
-/// `z(t)` is the position [m], `z.velocity(t)` [m/s] and `z.acceleration(t)` [m/s^2], periodic
-/// in t. Never allocates.
-class StrokeWaveform {
+/// One period of heave motion z(t) given by a periodic cubic spline of K knots, as
+/// SymmetricStroke::waveform() (K = 12, StrokeWaveform) and other spline strokes produce it. A
+/// value type and a PeriodicWaveform: `z(t)` is the position [m], `z.velocity(t)` [m/s] and
+/// `z.acceleration(t)` [m/s^2], periodic in t, with exact peaks. Never allocates for a fixed K.
+template <int K>
+class SplineWaveform {
  public:
-  using Spline = PeriodicCubicSpline<12>;
+  using Spline = PeriodicCubicSpline<K>;
 
-  explicit StrokeWaveform(const Spline& spline) : m_spline(spline) {}
+  explicit SplineWaveform(const Spline& spline) : m_spline(spline) {}
 
   double operator()(double t) const noexcept { return m_spline(t); }
   double velocity(double t) const noexcept { return m_spline.derivative(t); }
   double acceleration(double t) const noexcept { return m_spline.second_derivative(t); }
 
   double period() const noexcept { return m_spline.period(); }
-  /// Exact peak |z| [m]: equal to the stroke's amplitude to rounding.
+  /// Exact peak |z| [m]: the stroke's amplitude to rounding, for a scaled stroke.
   double amplitude() const noexcept { return m_spline.max_abs(); }
   /// Exact peak |z'| [m/s].
   double peak_velocity() const noexcept { return m_spline.max_abs_derivative(); }
@@ -53,6 +55,9 @@ class StrokeWaveform {
  private:
   Spline m_spline;
 };
+
+/// The waveform of SymmetricStroke: 12 knots per period.
+using StrokeWaveform = SplineWaveform<12>;
 
 /// The heave policy of paper sec. 3.2 and Fig. 3.
 ///
