@@ -15,8 +15,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include <wpg/rig/plate_driver.hpp>
-#include <wpg/rig/rig_emulator.hpp>
+#include <wpg/driver.hpp>
+#include <wpg/wpg.hpp>
 
 namespace {
 

@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
 
 namespace {

@@ -10,8 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include <wpg/rig/rig_emulator.hpp>
-#include <wpg/rig/transport.hpp>
+#include <wpg/driver.hpp>
 
 namespace {
 
@@ -65,7 +64,7 @@ int main(int argc, char** argv) {
       wpg::Pty pty = wpg::open_pty();
       std::printf("wpg-rig-sim: serving on serial:%s\n", pty.path.c_str());
       std::fflush(stdout);
-      wpg::detail::RigLink link(std::move(pty.master));
+      wpg::RigLink link(std::move(pty.master));
       while (!g_stop.load())
         emulator.serve(link, g_stop);
       return 0;

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <wpg/core/random.hpp>
-#include <wpg/rig/protocol.hpp>
+#include <wpg/driver/protocol.hpp>
 
 namespace {
 

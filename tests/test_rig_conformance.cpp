@@ -13,6 +13,7 @@
 #include <string>
 #include <thread>
 #include <unistd.h>
+#include <variant>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -20,8 +21,7 @@
 #include "support/allocation_counter.hpp"
 #include "support/invalid_argument.hpp"
 #include "support/temp_dir.hpp"
-#include <wpg/rig/plate_driver.hpp>
-#include <wpg/rig/rig_emulator.hpp>
+#include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -79,7 +79,7 @@ class PtyEmulator {
  private:
   wpg::RigEmulator m_emulator;
   wpg::Pty m_pty;
-  wpg::detail::RigLink m_link;
+  wpg::RigLink m_link;
   std::atomic<bool> m_stop{false};
   std::thread m_thread;
 };
@@ -540,7 +540,7 @@ class RawClient {
   wpg::RigInfo info;
 
  private:
-  wpg::detail::RigLink m_link;
+  wpg::RigLink m_link;
   std::uint32_t m_seq = 0;
 };
 
@@ -662,7 +662,7 @@ TEST(TcpListener, BindsLoopbackByDefault) {
 /// echoed), then hangs up.
 std::thread answer_hello(wpg::TcpListener& listener, wpg::protocol::HelloReply reply) {
   return std::thread([&listener, reply]() mutable {
-    wpg::detail::RigLink link(listener.accept(Clock::now() + std::chrono::seconds(2)));
+    wpg::RigLink link(listener.accept(Clock::now() + std::chrono::seconds(2)));
     wpg::protocol::Frame f;
     const auto deadline = Clock::now() + std::chrono::seconds(2);
     while (link.receive(f, deadline) == wpg::IoStatus::ok) {

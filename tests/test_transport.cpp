@@ -16,7 +16,7 @@
 
 #include <gtest/gtest.h>
 
-#include <wpg/rig/transport.hpp>
+#include <wpg/driver/transport.hpp>
 
 namespace {
 

@@ -16,12 +16,8 @@
 #include <wpg/reward/lowpass.hpp>
 #include <wpg/reward/sampled_calculus.hpp>
 #include <wpg/rig/mock_plate.hpp>
-#include <wpg/rig/plate_driver.hpp>
-#include <wpg/rig/protocol.hpp>
-#include <wpg/rig/rig_emulator.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
-#include <wpg/rig/transport.hpp>
 #include <wpg/sampling/antithetic.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>

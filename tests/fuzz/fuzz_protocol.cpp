@@ -12,7 +12,7 @@
 #include <span>
 #include <vector>
 
-#include <wpg/rig/protocol.hpp>
+#include <wpg/driver/protocol.hpp>
 
 namespace {
 

@@ -17,9 +17,9 @@
 
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
-#include <wpg/detail/rig_link.hpp>
+#include <wpg/driver/protocol.hpp>
+#include <wpg/driver/rig_link.hpp>
 #include <wpg/rig/mock_plate.hpp>
-#include <wpg/rig/protocol.hpp>
 
 namespace wpg {
 
@@ -82,7 +82,7 @@ class RigEmulator {
 
   /// Serves one connection until the peer closes it, the emulator disconnects on purpose, or
   /// `stop` turns true (checked at least every status period).
-  void serve(detail::RigLink& link, const std::atomic<bool>& stop) {
+  void serve(RigLink& link, const std::atomic<bool>& stop) {
     m_link = &link;
     m_open = true;
     m_last_host = SteadyClock::now();
@@ -123,7 +123,7 @@ class RigEmulator {
       Transport client = listener.accept(SteadyClock::now() + status_period());
       if (!client.is_open())
         continue;
-      detail::RigLink link(std::move(client));
+      RigLink link(std::move(client));
       serve(link, stop);
     }
   }
@@ -415,7 +415,7 @@ class RigEmulator {
   RigEmulatorParams m_params;
   MockPlate m_plate;
   Rng m_injector;
-  detail::RigLink* m_link = nullptr;
+  RigLink* m_link = nullptr;
   bool m_open = false;
   bool m_stalled = false;
   bool m_await_hello = false;

@@ -14,11 +14,11 @@
 #include <string_view>
 
 #include <wpg/core/error.hpp>
-#include <wpg/detail/rig_link.hpp>
-#include <wpg/rig/protocol.hpp>
+#include <wpg/driver/protocol.hpp>
+#include <wpg/driver/rig_link.hpp>
+#include <wpg/driver/transport.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
-#include <wpg/rig/transport.hpp>
 
 namespace wpg {
 
@@ -98,7 +98,7 @@ class PlateDriver {
 
   PlateDriverStats stats() const noexcept {
     PlateDriverStats s = m_stats;
-    const detail::LinkStats l = m_link.stats();
+    const LinkStats l = m_link.stats();
     s.frames_sent = l.frames_sent;
     s.frames_received = l.frames_received;
     s.bad_frames = l.bad_frames;
@@ -138,7 +138,8 @@ class PlateDriver {
                   chunk.setpoints_m.begin());
       reply = command(chunk);
     }
-    record.prepare(m_info.sample_rate_hz, request.period_s, request.periods);  // before the start: nothing allocates while the plate moves
+    record.prepare(m_info.sample_rate_hz, request.period_s,
+                   request.periods);  // before the start: nothing allocates while the plate moves
     if (reply.kind == Reply::acked)
       reply = command(Start{request.settling_periods, request.periods});
     if (reply.kind == Reply::refused && reply.nack.code == NackCode::limit_violation)
@@ -409,7 +410,7 @@ class PlateDriver {
   }
 
   PlateDriverParams m_params;
-  detail::RigLink m_link;
+  RigLink m_link;
   RigInfo m_info{};
   std::uint32_t m_max_samples = 0;
   double m_held_z_m = 0.0;          // where the rig held the heave in its last snapshot

@@ -1,16 +1,18 @@
 /// @file
-/// @brief RigLink: protocol frames over a Transport, for both ends of the rig protocol.
+/// @brief RigLink: whole protocol frames over a Transport, for both ends of the rig protocol
+/// (PlateDriver on the host, RigEmulator::serve() on the rig).
 #pragma once
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <utility>
 
-#include <wpg/rig/protocol.hpp>
-#include <wpg/rig/transport.hpp>
+#include <wpg/driver/protocol.hpp>
+#include <wpg/driver/transport.hpp>
 
-namespace wpg::detail {
+namespace wpg {
 
 /// Counters of a link, for logs and tests.
 struct LinkStats {
@@ -81,4 +83,4 @@ class RigLink {
   LinkStats m_stats;
 };
 
-}  // namespace wpg::detail
+}  // namespace wpg
