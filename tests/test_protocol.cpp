@@ -1,8 +1,11 @@
 // The rig protocol: checksums against the standards' check values, COBS against the examples of
 // Cheshire & Baker (1999), frames and messages round trip, garbage resynchronises, limits reject.
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -168,6 +171,77 @@ TEST(Frame, LayoutIsLittleEndianTypeSeqPayloadCrc) {
   crc = p::crc16_accumulate(p::crc_extra(p::Type::ack), crc);
   EXPECT_EQ(raw[n - 2], crc & 0xFF);
   EXPECT_EQ(raw[n - 1], crc >> 8);
+}
+
+/// The payload of `message` as write_frame() lays it out: the frame without header and CRC.
+Bytes payload_of(const p::Message& message) {
+  std::array<std::uint8_t, p::kMaxFrame> raw{};
+  const std::size_t n = p::write_frame(message, 1, raw);
+  if (n < p::kHeaderSize + p::kCrcSize)
+    return {};
+  return Bytes(raw.begin() + p::kHeaderSize, raw.begin() + static_cast<std::ptrdiff_t>(n - 2));
+}
+
+TEST(Frame, PayloadSizesAreThoseOfTheSpecification) {
+  // docs/protocol.md, section 3. Encoder and decoder share one field list per message, so a
+  // round trip cannot see a layout change: these sizes and the bytes below pin it.
+  const std::size_t sizes[] = {
+      8, 16, 5 + 8 * p::kMaxChunkSamples, 8, 0, 0, 0, 0, 89, 15, 17 + 51, 28 + 1, 9 + 32 * 10};
+  const std::vector<p::Message> all = examples();
+  ASSERT_EQ(all.size(), std::size(sizes));
+  for (std::size_t i = 0; i < all.size(); ++i)
+    EXPECT_EQ(payload_of(all[i]).size(), sizes[i]) << "type " << int(p::type_of(all[i]));
+}
+
+/// `v` as little-endian bytes, `bytes` of them.
+void append_le(Bytes& out, std::uint64_t v, std::size_t bytes) {
+  for (std::size_t i = 0; i < bytes; ++i, v >>= 8)
+    out.push_back(static_cast<std::uint8_t>(v & 0xFF));
+}
+
+TEST(Frame, PayloadsFollowTheSpecificationFieldByField) {
+  p::Nack nack{.command_seq = 0x0A0B0C0D,
+               .code = p::NackCode::limit_violation,
+               .snapshot = {p::RigState::fault, 4, true, 0.0125}};
+  nack.detail.assign("ab");
+  Bytes want;  // command_seq u32, code u8, Snapshot (state, fault, recoverable, held_z_m), detail
+  append_le(want, 0x0A0B0C0D, 4);
+  want.insert(want.end(), {6, 2, 4, 1});
+  append_le(want, std::bit_cast<std::uint64_t>(0.0125), 8);
+  want.insert(want.end(), {2, 'a', 'b'});
+  EXPECT_EQ(payload_of(nack), want);
+
+  p::HelloReply reply;
+  reply.nonce = 0xDEADBEEF;
+  reply.max_trajectory_samples = 4096;
+  reply.snapshot = {p::RigState::running, 0, false, -0.5};
+  const wpg::RigInfo& info = reply.info;
+  want.clear();  // version, nonce, RigInfo as f64s and max_periods i32, max samples, Snapshot
+  append_le(want, p::kVersion, 2);
+  append_le(want, 0xDEADBEEF, 4);
+  for (const double v :
+       {info.sample_rate_hz, info.plate_mass_kg, info.lever_radius_m, info.limits.max_abs_z_m,
+        info.limits.max_abs_velocity_m_s, info.limits.max_abs_acceleration_m_s2,
+        info.limits.min_period_s, info.limits.max_period_s})
+    append_le(want, std::bit_cast<std::uint64_t>(v), 8);
+  append_le(want, static_cast<std::uint32_t>(info.limits.max_periods), 4);
+  append_le(want, 4096, 4);
+  want.insert(want.end(), {1, 0, 0});
+  append_le(want, std::bit_cast<std::uint64_t>(-0.5), 8);
+  EXPECT_EQ(payload_of(reply), want);
+
+  p::SampleBatch batch;
+  batch.run_seq = 3;
+  batch.first_index = 60;
+  batch.count = 1;
+  batch.samples[0] = {0.25, -0.25, 1.5, -3.0};
+  want.clear();  // run_seq, first_index, count, then z_command_m, z_measured_m, x_rad, force_n
+  append_le(want, 3, 4);
+  append_le(want, 60, 4);
+  want.push_back(1);
+  for (const double v : {0.25, -0.25, 1.5, -3.0})
+    append_le(want, std::bit_cast<std::uint64_t>(v), 8);
+  EXPECT_EQ(payload_of(batch), want);
 }
 
 TEST(Frame, EverySingleBitFlipIsDetected) {

@@ -2,13 +2,16 @@
 /// @brief The layout of every message on the wire, and whole frames: write_frame() and encode()
 /// on the way out, parse_frame() on the way in (docs/protocol.md, sections 2 and 3).
 ///
+/// Each message's layout is written once, as a field list (`wire::fields`) that the Writer walks
+/// to encode and the Reader walks to decode, so the two sides of one build cannot disagree.
+/// tests/test_protocol.cpp checks the lists against the specification's sizes and bytes.
+///
 /// A frame is `type u8 | seq u32 | payload | crc u16`, all little-endian, COBS-encoded and
 /// terminated by 0x00. A payload whose layout the two sides disagree on is caught by
 /// parse_frame()'s exact length check and by the version in Hello (kVersion), not by the CRC.
 /// Every buffer is fixed, and nothing here allocates.
 #pragma once
 
-#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstddef>
@@ -17,6 +20,8 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
+#include <utility>
 #include <variant>
 
 #include <wpg/driver/protocol/checksums.hpp>
@@ -26,27 +31,72 @@
 
 namespace wpg::protocol {
 
+/// A Snapshot's fault as a RigFault, or nullopt if none is latched.
+inline std::optional<RigFault> fault_of(const Snapshot& s, std::string_view detail_text) {
+  if (s.fault_code == 0)
+    return std::nullopt;
+  return RigFault{static_cast<RigFaultCode>(s.fault_code - 1), s.recoverable,
+                  std::string(detail_text)};
+}
+
+/// The wire code of a RigFaultCode.
+constexpr std::uint8_t wire_code(RigFaultCode code) noexcept {
+  return static_cast<std::uint8_t>(static_cast<std::uint8_t>(code) + 1);
+}
+
 namespace wire {
 
-/// Appends little-endian fields to a fixed buffer; `ok` turns false on overflow or invalidate().
+/// The types a field travels as, little-endian in their own size: u8, u16, u32, i32 and f64
+/// (IEEE-754 binary64, bit for bit).
+template <class T>
+concept Scalar = std::is_same_v<T, std::uint8_t> || std::is_same_v<T, std::uint16_t> ||
+    std::is_same_v<T, std::uint32_t> || std::is_same_v<T, std::int32_t> ||
+    std::is_same_v<T, double>;
+
+/// The unsigned integer of the size of `T` (a Scalar, or an enum over an unsigned one).
+template <class T>
+using Bits = std::conditional_t<
+    sizeof(T) == 1, std::uint8_t,
+    std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                       std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
+
+/// Appends little-endian fields to a fixed buffer; `ok` turns false on overflow or on a count it
+/// cannot write. It walks the field lists below (`fields`) with the message as `const M&`.
 class Writer {
  public:
+  static constexpr bool kReads = false;
+
   explicit Writer(std::span<std::uint8_t> out) noexcept : m_out(out) {}
-  void u8(std::uint8_t v) noexcept { put(v, 1); }
-  void u16(std::uint16_t v) noexcept { put(v, 2); }
-  void u32(std::uint32_t v) noexcept { put(v, 4); }
-  void i32(std::int32_t v) noexcept { put(static_cast<std::uint32_t>(v), 4); }
-  void f64(double v) noexcept { put(std::bit_cast<std::uint64_t>(v), 8); }
+  template <Scalar T>
+  void scalar(T v) noexcept {
+    put(std::bit_cast<Bits<T>>(v), sizeof(T));
+  }
+  /// A bool as a u8, 0 or 1.
+  void flag(bool v) noexcept { put(v ? 1 : 0, 1); }
+  /// An unsigned field or an enum that the Reader accepts only in [lo, hi]. It is written as it
+  /// is: the receiver checks it, and a test can send a value out of range to see it refused.
+  template <class T>
+  void bounded(T v, T /*lo*/, T /*hi*/) noexcept {
+    put(static_cast<Bits<T>>(v), sizeof(T));
+  }
+  /// The count of the entries that follow, 1 to `max`. Another count cannot be written, since the
+  /// Reader would reject it: the message is refused, and false returned to skip the entries.
+  bool count(std::uint8_t n, std::size_t max) noexcept {
+    if (n == 0 || n > max)
+      m_ok = false;
+    else
+      put(n, 1);
+    return m_ok;
+  }
+  /// `detail_len u8` and the text, cut to kMaxDetail bytes.
   void text(const Detail& d) noexcept {
-    const std::size_t n = std::min<std::size_t>(d.size, kMaxDetail);
-    u8(static_cast<std::uint8_t>(n));
-    for (std::size_t i = 0; i < n; ++i)
-      u8(static_cast<std::uint8_t>(d.text[i]));
+    const std::string_view s = d.view();
+    put(s.size(), 1);
+    for (char c : s)
+      put(static_cast<std::uint8_t>(c), 1);
   }
   std::size_t size() const noexcept { return m_at; }
   bool ok() const noexcept { return m_ok; }
-  /// Marks the output unusable: the message breaks a limit of the protocol.
-  void invalidate() noexcept { m_ok = false; }
 
  private:
   void put(std::uint64_t v, std::size_t bytes) noexcept {
@@ -62,34 +112,52 @@ class Writer {
   bool m_ok = true;
 };
 
-/// Reads little-endian fields; `ok` turns false (and reads yield 0) past the end.
+/// Reads little-endian fields into the message it walks (`fields`, with the message as `M&`);
+/// `ok` turns false past the end (reads then yield 0) or on a value out of its range.
 class Reader {
  public:
+  static constexpr bool kReads = true;
+
   explicit Reader(std::span<const std::uint8_t> in) noexcept : m_in(in) {}
-  std::uint8_t u8() noexcept { return static_cast<std::uint8_t>(get(1)); }
-  std::uint16_t u16() noexcept { return static_cast<std::uint16_t>(get(2)); }
-  std::uint32_t u32() noexcept { return static_cast<std::uint32_t>(get(4)); }
-  std::int32_t i32() noexcept { return static_cast<std::int32_t>(u32()); }
-  double f64() noexcept { return std::bit_cast<double>(get(8)); }
-  bool flag() noexcept {
-    const std::uint8_t v = u8();
-    if (v > 1)
-      m_ok = false;
-    return v == 1;
+  template <Scalar T>
+  void scalar(T& v) noexcept {
+    v = std::bit_cast<T>(static_cast<Bits<T>>(get(sizeof(T))));
   }
+  /// A u8 that must be 0 or 1.
+  void flag(bool& v) noexcept {
+    const std::uint64_t b = get(1);
+    if (b > 1)
+      m_ok = false;
+    v = b == 1;
+  }
+  /// An unsigned field or an enum whose valid values are [lo, hi].
+  template <class T>
+  void bounded(T& v, T lo, T hi) noexcept {
+    v = static_cast<T>(get(sizeof(T)));
+    if (v < lo || v > hi)
+      m_ok = false;
+  }
+  /// The count of the entries that follow; false, with the frame rejected, unless it is 1 to
+  /// `max`. It guards the array the entries are read into.
+  bool count(std::uint8_t& n, std::size_t max) noexcept {
+    n = static_cast<std::uint8_t>(get(1));
+    if (n == 0 || n > max)
+      m_ok = false;
+    return m_ok;
+  }
+  /// `detail_len u8` and the text; a length beyond kMaxDetail or the bytes left rejects it.
   void text(Detail& d) noexcept {
-    const std::uint8_t n = u8();
+    const auto n = static_cast<std::uint8_t>(get(1));
     if (n > kMaxDetail || n > remaining()) {
       m_ok = false;
       return;
     }
     d.size = n;
     for (std::size_t i = 0; i < n; ++i)
-      d.text[i] = static_cast<char>(u8());
+      d.text[i] = static_cast<char>(get(1));
   }
   std::size_t remaining() const noexcept { return m_in.size() - m_at; }
   bool ok() const noexcept { return m_ok; }
-  void invalidate() noexcept { m_ok = false; }
 
  private:
   std::uint64_t get(std::size_t bytes) noexcept {
@@ -108,180 +176,143 @@ class Reader {
   bool m_ok = true;
 };
 
-inline void put(Writer& w, const Snapshot& s) noexcept {
-  w.u8(static_cast<std::uint8_t>(s.state));
-  w.u8(s.fault_code);
-  w.u8(s.recoverable ? 1 : 0);
-  w.f64(s.held_z_m);
-}
-inline void get(Reader& r, Snapshot& s) noexcept {
-  const std::uint8_t state = r.u8();
-  if (state > static_cast<std::uint8_t>(RigState::fault))
-    r.invalidate();
-  s.state = static_cast<RigState>(state);
-  s.fault_code = r.u8();
-  if (s.fault_code > static_cast<std::uint8_t>(RigFaultCode::hardware) + 1)
-    r.invalidate();
-  s.recoverable = r.flag();
-  s.held_z_m = r.f64();
+/// `M` as a field list sees it: mutable for the Reader, const for the Writer.
+template <class Io, class M>
+using Ref = std::conditional_t<Io::kReads, M&, const M&>;
+
+/// A field whose valid values are [lo, hi]: an unsigned integer or an enum over one.
+template <class T>
+struct InRange {
+  static_assert(std::is_unsigned_v<T> || std::is_enum_v<T>);
+  T& value;
+  std::remove_const_t<T> lo, hi;
+};
+template <class T>
+InRange<T> in_range(T& value, std::type_identity_t<std::remove_const_t<T>> lo,
+                    std::type_identity_t<std::remove_const_t<T>> hi) noexcept {
+  return {value, lo, hi};
 }
 
-inline void put(Writer& w, const Hello& m) noexcept {
-  w.u16(m.version);
-  w.u16(m.watchdog_ms);
-  w.u32(m.nonce);
+/// `count u8`, 1 to `Max`, then that many of `entries` (an array of at least `Max`).
+template <std::size_t Max, class C, class A>
+struct Counted {
+  static_assert(Max <= std::tuple_size_v<std::remove_const_t<A>>);
+  C& count;
+  A& entries;
+};
+template <std::size_t Max, class C, class A>
+Counted<Max, C, A> counted(C& count, A& entries) noexcept {
+  return {count, entries};
 }
-inline void get(Reader& r, Hello& m) noexcept {
-  m.version = r.u16();
-  m.watchdog_ms = r.u16();
-  m.nonce = r.u32();
+
+/// One field, by its type: a Scalar, a bool (u8 0 or 1), a Detail (`detail_len u8` and text), or
+/// a struct with a field list of its own.
+template <class Io, class T>
+void field(Io& io, T& v) noexcept {
+  using U = std::remove_const_t<T>;
+  if constexpr (std::is_same_v<U, bool>)
+    io.flag(v);
+  else if constexpr (Scalar<U>)
+    io.scalar(v);
+  else if constexpr (std::is_same_v<U, Detail>)
+    io.text(v);
+  else
+    fields(io, v);  // declared below, found by argument-dependent lookup (Io is in wire::)
 }
-inline void put(Writer& w, const TrajectoryBegin& m) noexcept {
-  w.f64(m.period_s);
-  w.u32(m.samples);
-  w.u32(m.crc32);
+template <class Io, class T>
+void field(Io& io, InRange<T> f) noexcept {
+  io.bounded(f.value, f.lo, f.hi);
 }
-inline void get(Reader& r, TrajectoryBegin& m) noexcept {
-  m.period_s = r.f64();
-  m.samples = r.u32();
-  m.crc32 = r.u32();
-}
-inline void put(Writer& w, const TrajectoryChunk& m) noexcept {
-  if (m.count == 0 || m.count > kMaxChunkSamples) {  // get() would reject it
-    w.invalidate();
+template <class Io, std::size_t Max, class C, class A>
+void field(Io& io, Counted<Max, C, A> f) noexcept {
+  if (!io.count(f.count, Max))  // guards the array: no more entries than it holds
     return;
-  }
-  w.u32(m.offset);
-  w.u8(m.count);
-  for (std::size_t i = 0; i < m.count; ++i)
-    w.f64(m.setpoints_m[i]);
+  for (std::size_t i = 0; i < f.count; ++i)
+    field(io, f.entries[i]);
 }
-inline void get(Reader& r, TrajectoryChunk& m) noexcept {
-  m.offset = r.u32();
-  m.count = r.u8();
-  if (m.count == 0 || m.count > kMaxChunkSamples || r.remaining() != m.count * 8u) {
-    r.invalidate();
-    return;
-  }
-  for (std::size_t i = 0; i < m.count; ++i)
-    m.setpoints_m[i] = r.f64();
+
+/// Walks `f...` in order: the Writer writes them, the Reader reads them.
+template <class Io, class... F>
+void walk(Io& io, F&&... f) noexcept {
+  (field(io, std::forward<F>(f)), ...);
 }
-inline void put(Writer& w, const Start& m) noexcept {
-  w.i32(m.settling_periods);
-  w.i32(m.periods);
+
+// The layout of every message, each written once, in wire order (docs/protocol.md, section 3).
+// The Writer walks a list to encode and the Reader walks the same list to decode, so the two
+// cannot disagree.
+
+template <class Io>
+void fields(Io& io, Ref<Io, Snapshot> s) noexcept {
+  walk(io, in_range(s.state, RigState::idle, RigState::fault),
+       in_range(s.fault_code, 0, wire_code(RigFaultCode::hardware)), s.recoverable, s.held_z_m);
 }
-inline void get(Reader& r, Start& m) noexcept {
-  m.settling_periods = r.i32();
-  m.periods = r.i32();
+
+static_assert(std::is_same_v<decltype(RigLimits::max_periods), std::int32_t>,
+              "RigLimits::max_periods travels as an i32");
+
+template <class Io>
+void fields(Io& io, Ref<Io, RigInfo> i) noexcept {
+  auto& l = i.limits;  // const for the Writer
+  walk(io, i.sample_rate_hz, i.plate_mass_kg, i.lever_radius_m, l.max_abs_z_m,
+       l.max_abs_velocity_m_s, l.max_abs_acceleration_m_s2, l.min_period_s, l.max_period_s,
+       l.max_periods);
 }
-inline void put(Writer&, const Stop&) noexcept {}
-inline void get(Reader&, Stop&) noexcept {}
-inline void put(Writer&, const EmergencyStop&) noexcept {}
-inline void get(Reader&, EmergencyStop&) noexcept {}
-inline void put(Writer&, const ClearFault&) noexcept {}
-inline void get(Reader&, ClearFault&) noexcept {}
-inline void put(Writer&, const Heartbeat&) noexcept {}
-inline void get(Reader&, Heartbeat&) noexcept {}
-inline void put(Writer& w, const HelloReply& m) noexcept {
-  w.u16(m.version);
-  w.u32(m.nonce);
-  w.f64(m.info.sample_rate_hz);
-  w.f64(m.info.plate_mass_kg);
-  w.f64(m.info.lever_radius_m);
-  w.f64(m.info.limits.max_abs_z_m);
-  w.f64(m.info.limits.max_abs_velocity_m_s);
-  w.f64(m.info.limits.max_abs_acceleration_m_s2);
-  w.f64(m.info.limits.min_period_s);
-  w.f64(m.info.limits.max_period_s);
-  w.i32(m.info.limits.max_periods);
-  w.u32(m.max_trajectory_samples);
-  put(w, m.snapshot);
+
+template <class Io>
+void fields(Io& io, Ref<Io, Sample> s) noexcept {
+  walk(io, s.z_command_m, s.z_measured_m, s.x_rad, s.force_n);
 }
-inline void get(Reader& r, HelloReply& m) noexcept {
-  m.version = r.u16();
-  m.nonce = r.u32();
-  m.info.sample_rate_hz = r.f64();
-  m.info.plate_mass_kg = r.f64();
-  m.info.lever_radius_m = r.f64();
-  m.info.limits.max_abs_z_m = r.f64();
-  m.info.limits.max_abs_velocity_m_s = r.f64();
-  m.info.limits.max_abs_acceleration_m_s2 = r.f64();
-  m.info.limits.min_period_s = r.f64();
-  m.info.limits.max_period_s = r.f64();
-  m.info.limits.max_periods = r.i32();
-  m.max_trajectory_samples = r.u32();
-  if (m.max_trajectory_samples > kMaxTrajectorySamples)
-    r.invalidate();
-  get(r, m.snapshot);
+
+/// Stop, EmergencyStop, ClearFault and Heartbeat: an empty payload.
+template <class Io, class M>
+requires std::is_empty_v<M>
+void fields(Io&, M&) noexcept {}
+
+template <class Io>
+void fields(Io& io, Ref<Io, Hello> m) noexcept {
+  walk(io, m.version, m.watchdog_ms, m.nonce);
 }
-inline void put(Writer& w, const Ack& m) noexcept {
-  w.u32(m.command_seq);
-  put(w, m.snapshot);
+
+template <class Io>
+void fields(Io& io, Ref<Io, TrajectoryBegin> m) noexcept {
+  walk(io, m.period_s, m.samples, m.crc32);
 }
-inline void get(Reader& r, Ack& m) noexcept {
-  m.command_seq = r.u32();
-  get(r, m.snapshot);
+
+template <class Io>
+void fields(Io& io, Ref<Io, TrajectoryChunk> m) noexcept {
+  walk(io, m.offset, counted<kMaxChunkSamples>(m.count, m.setpoints_m));
 }
-inline void put(Writer& w, const Nack& m) noexcept {
-  w.u32(m.command_seq);
-  w.u8(static_cast<std::uint8_t>(m.code));
-  put(w, m.snapshot);
-  w.text(m.detail);
+
+template <class Io>
+void fields(Io& io, Ref<Io, Start> m) noexcept {
+  walk(io, m.settling_periods, m.periods);
 }
-inline void get(Reader& r, Nack& m) noexcept {
-  m.command_seq = r.u32();
-  const std::uint8_t code = r.u8();
-  if (code < 1 || code > static_cast<std::uint8_t>(NackCode::not_recoverable))
-    r.invalidate();
-  m.code = static_cast<NackCode>(code);
-  get(r, m.snapshot);
-  r.text(m.detail);
+
+template <class Io>
+void fields(Io& io, Ref<Io, HelloReply> m) noexcept {
+  walk(io, m.version, m.nonce, m.info, in_range(m.max_trajectory_samples, 0, kMaxTrajectorySamples),
+       m.snapshot);
 }
-inline void put(Writer& w, const Status& m) noexcept {
-  put(w, m.snapshot);
-  w.u32(m.run_seq);
-  w.u32(m.recorded_samples);
-  w.f64(m.start_time_s);
-  w.text(m.detail);
+
+template <class Io>
+void fields(Io& io, Ref<Io, Ack> m) noexcept {
+  walk(io, m.command_seq, m.snapshot);
 }
-inline void get(Reader& r, Status& m) noexcept {
-  get(r, m.snapshot);
-  m.run_seq = r.u32();
-  m.recorded_samples = r.u32();
-  m.start_time_s = r.f64();
-  r.text(m.detail);
+
+template <class Io>
+void fields(Io& io, Ref<Io, Nack> m) noexcept {
+  walk(io, m.command_seq, in_range(m.code, NackCode::bad_message, NackCode::not_recoverable),
+       m.snapshot, m.detail);
 }
-inline void put(Writer& w, const SampleBatch& m) noexcept {
-  if (m.count == 0 || m.count > kMaxBatchSamples) {  // get() would reject it
-    w.invalidate();
-    return;
-  }
-  w.u32(m.run_seq);
-  w.u32(m.first_index);
-  w.u8(m.count);
-  for (std::size_t i = 0; i < m.count; ++i) {
-    const Sample& s = m.samples[i];
-    w.f64(s.z_command_m);
-    w.f64(s.z_measured_m);
-    w.f64(s.x_rad);
-    w.f64(s.force_n);
-  }
+
+template <class Io>
+void fields(Io& io, Ref<Io, Status> m) noexcept {
+  walk(io, m.snapshot, m.run_seq, m.recorded_samples, m.start_time_s, m.detail);
 }
-inline void get(Reader& r, SampleBatch& m) noexcept {
-  m.run_seq = r.u32();
-  m.first_index = r.u32();
-  m.count = r.u8();
-  if (m.count == 0 || m.count > kMaxBatchSamples || r.remaining() != m.count * 32u) {
-    r.invalidate();
-    return;
-  }
-  for (std::size_t i = 0; i < m.count; ++i) {
-    Sample& s = m.samples[i];
-    s.z_command_m = r.f64();
-    s.z_measured_m = r.f64();
-    s.x_rad = r.f64();
-    s.force_n = r.f64();
-  }
+
+template <class Io>
+void fields(Io& io, Ref<Io, SampleBatch> m) noexcept {
+  walk(io, m.run_seq, m.first_index, counted<kMaxBatchSamples>(m.count, m.samples));
 }
 
 /// Default-constructs the alternative of `message` for type byte `t`; false if unknown.
@@ -349,9 +380,9 @@ inline std::size_t write_frame(const Message& message, std::uint32_t seq,
                                std::span<std::uint8_t, kMaxFrame> out) noexcept {
   wire::Writer w(out.first(kMaxFrame - kCrcSize));
   const Type t = type_of(message);
-  w.u8(static_cast<std::uint8_t>(t));
-  w.u32(seq);
-  std::visit([&](const auto& m) { wire::put(w, m); }, message);
+  const auto type_byte = static_cast<std::uint8_t>(t);
+  wire::walk(w, type_byte, seq);
+  std::visit([&](const auto& m) { wire::fields(w, m); }, message);
   if (!w.ok())
     return 0;
   std::uint16_t crc = crc16_mcrf4xx(out.first(w.size()));
@@ -390,24 +421,11 @@ inline std::optional<ParseError> parse_frame(std::span<const std::uint8_t> raw,
   if (!wire::emplace_type(type, frame.message))
     return ParseError::unknown_type;
   wire::Reader r(raw.subspan(1, body - 1));
-  frame.seq = r.u32();
-  std::visit([&](auto& m) { wire::get(r, m); }, frame.message);
+  wire::walk(r, frame.seq);
+  std::visit([&](auto& m) { wire::fields(r, m); }, frame.message);
   if (!r.ok() || r.remaining() != 0)
     return ParseError::bad_payload;
   return std::nullopt;
-}
-
-/// A Snapshot's fault as a RigFault, or nullopt if none is latched.
-inline std::optional<RigFault> fault_of(const Snapshot& s, std::string_view detail_text) {
-  if (s.fault_code == 0)
-    return std::nullopt;
-  return RigFault{static_cast<RigFaultCode>(s.fault_code - 1), s.recoverable,
-                  std::string(detail_text)};
-}
-
-/// The wire code of a RigFaultCode.
-constexpr std::uint8_t wire_code(RigFaultCode code) noexcept {
-  return static_cast<std::uint8_t>(static_cast<std::uint8_t>(code) + 1);
 }
 
 }  // namespace wpg::protocol
