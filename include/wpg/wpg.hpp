@@ -1,5 +1,7 @@
 /// @file
-/// @brief The umbrella header: the only include a user of wpg needs.
+/// @brief The umbrella header: all of wpg but the driver wing, portable (the C++ standard library
+/// and Eigen only). Talking to a real rig over TCP or a serial line is the opt-in POSIX wing,
+/// <wpg/driver.hpp>.
 #pragma once
 
 #include <wpg/baseline/baseline.hpp>

@@ -68,9 +68,9 @@ struct PlateDriverStats {
 /// - run() uploads the one-period trajectory in chunks with a CRC-32 over the whole, starts
 ///   settling + recorded periods, and collects the sample batches into the record;
 /// - run() checks the trajectory as the rig will (check_trajectory() on info() and the held heave
-///   of the rig's last snapshot) and throws InvalidArgument before it uploads anything; should
-///   the rig refuse it for its limits all the same, that throws InvalidArgument with the rig's
-///   message, before anything moves;
+///   of the rig's last snapshot) and throws TrajectoryRejected before it uploads anything; should
+///   the rig refuse it for its limits all the same, that throws TrajectoryRejected with the
+///   rig's message, before anything moves;
 /// - every failure comes back as a RigFault: a lost link is non-recoverable (reconnect, then
 ///   `wpg-learn --resume`), timeouts, lost samples, bad samples and the rig's own recoverable
 ///   faults are recoverable. A recoverable fault latched on the rig is cleared by the next run(),
@@ -105,7 +105,7 @@ class PlateDriver {
     return s;
   }
 
-  /// See RigInterface. Throws InvalidArgument, before anything is allocated or uploaded, if
+  /// See RigInterface. Throws TrajectoryRejected, before anything is allocated or uploaded, if
   /// check_trajectory() refuses the request against the rig's info() and the held heave of its
   /// last snapshot, or if the trajectory has more setpoints than the rig accepts; and with the
   /// rig's message if the rig refuses it for its limits all the same.
@@ -118,8 +118,9 @@ class PlateDriver {
     check_trajectory(m_info, setpoints, request, m_held_z_m);
     const std::size_t n = setpoints.size();
     if (n > m_max_samples)
-      detail::fail("PlateDriver::run", "setpoints length",
-                   "<= " + std::to_string(m_max_samples) + " (the rig's largest trajectory)", n);
+      detail::fail<TrajectoryRejected>(
+          "PlateDriver::run", "setpoints length",
+          "<= " + std::to_string(m_max_samples) + " (the rig's largest trajectory)", n);
     const TrajectoryBegin begin{request.period_s, static_cast<std::uint32_t>(n),
                                 crc32_of(setpoints)};
     Reply reply = command(begin);
@@ -143,7 +144,7 @@ class PlateDriver {
     if (reply.kind == Reply::acked)
       reply = command(Start{request.settling_periods, request.periods});
     if (reply.kind == Reply::refused && reply.nack.code == NackCode::limit_violation)
-      throw InvalidArgument(std::string(reply.nack.detail.view()));
+      throw TrajectoryRejected(std::string(reply.nack.detail.view()));
     if (reply.kind != Reply::acked)
       return failure(reply, "run");
     const double duration_s = static_cast<double>(n) *
