@@ -10,6 +10,7 @@
 #include <wpg/core/types.hpp>
 #include <wpg/learning/checkpoint.hpp>
 #include <wpg/learning/learner.hpp>
+#include <wpg/learning/learner_params.hpp>
 #include <wpg/learning/optimizer.hpp>
 #include <wpg/learning/stroke_learning.hpp>
 #include <wpg/learning/trial.hpp>
@@ -24,6 +25,7 @@
 #include <wpg/reward/reward.hpp>
 #include <wpg/reward/sampled_calculus.hpp>
 #include <wpg/rig/mock_plate.hpp>
+#include <wpg/rig/mock_plate_params.hpp>
 #include <wpg/rig/rig_interface.hpp>
 #include <wpg/rig/stroke_record.hpp>
 #include <wpg/sampling/antithetic.hpp>

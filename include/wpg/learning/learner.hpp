@@ -20,6 +20,7 @@
 #include <wpg/core/random.hpp>
 #include <wpg/detail/text_io.hpp>
 #include <wpg/learning/checkpoint.hpp>
+#include <wpg/learning/learner_params.hpp>
 #include <wpg/learning/optimizer.hpp>
 #include <wpg/learning/trial.hpp>
 #include <wpg/learning/trial_log.hpp>
@@ -32,54 +33,6 @@
 #include <wpg/rig/rig_interface.hpp>
 
 namespace wpg {
-
-/// The envelope a Learner uses unless told otherwise: |z| up to the rig's own limit, |z'| and
-/// |z''| up to 80 % of the rig's, so that a stroke the envelope passes also passes the rig's
-/// finite-difference checks of its sampled setpoints.
-inline SafetyEnvelopeParams default_envelope(const RigLimits& limits) noexcept {
-  return {.max_abs_z_m = limits.max_abs_z_m,
-          .max_abs_velocity_m_s = 0.8 * limits.max_abs_velocity_m_s,
-          .max_abs_acceleration_m_s2 = 0.8 * limits.max_abs_acceleration_m_s2};
-}
-
-/// Parameters of Learner. The two modes of the paper are presets of the same fields:
-/// online learning (sec. 6.3, Fig. 6) is `periods_per_trial = 1, settling_periods = 0`;
-/// episodic steady-state trials (sec. 5.5, Fig. 5) record several periods after settling ones.
-struct LearnerParams {
-  /// Total number of trials of the run, counted from the first trial (a resumed run stops where
-  /// an uninterrupted one would).
-  std::uint64_t trials = 400;
-  /// Periods recorded per trial, k >= 1.
-  int periods_per_trial = 1;
-  /// Periods played before each trial's recorded ones, without recording (settling), s >= 0.
-  int settling_periods = 0;
-  /// A run stops after this many consecutive recoverable rig faults, as if the last one were
-  /// not recoverable.
-  int max_consecutive_faults = 5;
-  /// Seed of the learner's generator, which draws the perturbations (the rig has its own).
-  std::uint64_t seed = 1;
-  /// Limits on each candidate stroke's exact peaks; empty: default_envelope() of the rig's limits.
-  std::optional<SafetyEnvelopeParams> envelope = std::nullopt;
-  /// Free text describing the run's configuration. It is stored in the checkpoint, and resume
-  /// refuses a checkpoint whose configuration differs.
-  std::string config = {};
-
-  void validate() const {
-    constexpr const char* kWho = "LearnerParams";
-    if (trials < 1)
-      detail::fail(kWho, "trials", ">= 1", trials);
-    if (periods_per_trial < 1)
-      detail::fail(kWho, "periods_per_trial", ">= 1", periods_per_trial);
-    if (settling_periods < 0)
-      detail::fail(kWho, "settling_periods", ">= 0", settling_periods);
-    if (max_consecutive_faults < 1)
-      detail::fail(kWho, "max_consecutive_faults", ">= 1", max_consecutive_faults);
-    if (envelope)
-      envelope->validate();
-    if (config.find('\n') != std::string::npos)
-      detail::fail(kWho, "config", "a single line", "text with a newline");
-  }
-};
 
 namespace detail {
 

@@ -2,13 +2,13 @@
 /// @brief StrokeRecord: what a rig measured during one trial.
 #pragma once
 
-#include <wpg/core/error.hpp>
-#include <wpg/core/types.hpp>
+#include <cmath>
+#include <string>
 
 #include <Eigen/Core>
 
-#include <cmath>
-#include <string>
+#include <wpg/core/error.hpp>
+#include <wpg/core/types.hpp>
 
 namespace wpg {
 
@@ -75,7 +75,8 @@ struct StrokeRecord {
     detail::require_positive(kWho, "sample_rate_hz", sample_rate_hz);
     detail::require_finite(kWho, "start_time_s", start_time_s);
     detail::require_positive(kWho, "period_s", period_s);
-    if (periods < 1) detail::fail(kWho, "periods", ">= 1", periods);
+    if (periods < 1)
+      detail::fail(kWho, "periods", ">= 1", periods);
     const Index n = size();
     const auto check_length = [&](const char* name, const Eigen::VectorXd& v) {
       if (v.size() != n) {
@@ -86,7 +87,8 @@ struct StrokeRecord {
     check_length("z_command_m", z_command_m);
     check_length("x_rad", x_rad);
     check_length("force_n", force_n);
-    if (time_s.size() != 0) check_length("time_s", time_s);
+    if (time_s.size() != 0)
+      check_length("time_s", time_s);
     detail::require_all_finite(kWho, "time_s", time_s);
     detail::require_all_finite(kWho, "z_command_m", z_command_m);
     detail::require_all_finite(kWho, "z_measured_m", z_measured_m);
