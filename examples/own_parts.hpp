@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include <wpg/wpg.hpp>
@@ -30,6 +31,8 @@ class SymmetricSplineStroke {
     knots.template segment<P>(1) = w;  // the spline refuses a w that is not finite
     knots.template segment<P>(P + 2) = -w;
     typename Waveform::Spline z(m_period, knots);
+    if (!(z.max_abs() > 0.0))
+      throw wpg::InvalidArgument("SymmetricSplineStroke: w must be non-zero");
     z *= m_amplitude / z.max_abs();
     return Waveform(z);
   }
@@ -50,9 +53,16 @@ class MeanForwardSpeed {
 
   void score(const wpg::StrokeRecord& record, wpg::RewardResult& result) const {
     const wpg::Index n = record.size();
-    if (n < 2 || !record.x_rad.allFinite()) {
+    for (wpg::Index i = 0; i < n; ++i) {
+      if (!std::isfinite(record.x_rad(i))) {
+        result.status = wpg::RewardStatus::invalid_record;
+        result.detail = "MeanForwardSpeed: x_rad[" + std::to_string(i) + "] is not finite";
+        return;
+      }
+    }
+    if (n < 2) {
       result.status = wpg::RewardStatus::invalid_record;
-      result.detail = "MeanForwardSpeed: x_rad needs two or more finite samples";
+      result.detail = "MeanForwardSpeed: the record spans no time";
       return;
     }
     const double distance = m_radius * (record.x_rad(n - 1) - record.x_rad(0));

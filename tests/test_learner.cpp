@@ -17,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using wpg::testing::AnalyticRig;
+using wpg::testing::lines;
 using wpg::testing::read;
 using wpg::testing::TempDir;
 using Optimizer = wpg::ShellWeightPerturbation<5>;
@@ -28,14 +29,6 @@ Optimizer make_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
                    {.learning_rate = 0.05, .goal = wpg::Goal::maximize, .fixed_norm = w0.norm()});
-}
-
-std::vector<std::string> lines(const fs::path& p) {
-  std::vector<std::string> out;
-  std::ifstream in(p);
-  for (std::string line; std::getline(in, line);)
-    out.push_back(line);
-  return out;
 }
 
 TEST(Learner, LearnsTowardsTheTriangleOnTheAnalyticRig) {

@@ -375,7 +375,7 @@ TEST(PlateDriverFaults, AnInjectedHardwareFaultIsLatchedUntilAPersonActs) {
     ASSERT_FALSE(o.status.ok());
     EXPECT_EQ(o.status.fault().code, RigFaultCode::hardware);
     EXPECT_FALSE(o.status.fault().recoverable);
-    EXPECT_NE(o.status.fault().detail.find("--fault-after"), std::string::npos);
+    EXPECT_NE(o.status.fault().detail.find("fault_after = 9 frames"), std::string::npos);
   }
   const wpg::RigStatus cleared = driver.clear_fault();
   ASSERT_FALSE(cleared.ok());

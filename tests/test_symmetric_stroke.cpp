@@ -167,8 +167,8 @@ TEST(SafetyEnvelope, NamesTheFirstLimitBrokenWithTheExactPeak) {
           .check(z);
   ASSERT_TRUE(acceleration);
   EXPECT_STREQ(acceleration->quantity, "|z''|");
-  EXPECT_FALSE(
-      wpg::SafetyEnvelope({.max_abs_velocity_m_s = 1e9, .max_abs_acceleration_m_s2 = 1e12}).check(z));
+  EXPECT_FALSE(wpg::SafetyEnvelope({.max_abs_velocity_m_s = 1e9, .max_abs_acceleration_m_s2 = 1e12})
+                   .check(z));
 }
 
 TEST(SymmetricStroke, RejectsBadInput) {

@@ -177,8 +177,8 @@ class RigEmulator {
       m_stalled = true;
     if (m_frames_sent == m_params.fault_after) {
       latch({RigFaultCode::hardware, false,
-             "rig-sim: injected hardware fault (--fault-after " +
-                 std::to_string(m_params.fault_after) + ")"});
+             "RigEmulator: injected hardware fault (fault_after = " +
+                 std::to_string(m_params.fault_after) + " frames)"});
     }
   }
 

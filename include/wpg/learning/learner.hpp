@@ -4,6 +4,7 @@
 /// resume and callbacks.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <concepts>
 #include <cstdint>
@@ -242,6 +243,7 @@ class Learner {
       m_consecutive_faults = 0;
       return false;
     }
+    assert(r.fault.has_value() && "a rig_fault trial carries its fault");
     ++m_consecutive_faults;
     const bool stops =
         !r.fault->recoverable || m_consecutive_faults >= m_params.max_consecutive_faults;

@@ -3,6 +3,7 @@
 /// checkpoint on resume, and read back by the tools that plot it.
 #pragma once
 
+#include <cassert>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
@@ -105,6 +106,8 @@ class TrialLog {
 
   /// Appends the row of `r` and flushes it. Throws IoError if it cannot be written.
   void append(const TrialResult& r) {
+    assert(is_open() && "TrialLog::append before create() or resume()");
+    assert(r.w.size() == r.z.size());
     auto& os = m_text;
     os.clear_text();
     os << r.trial << ',';
@@ -135,9 +138,9 @@ class TrialLog {
     std::ifstream in(path);
     if (!in)
       throw IoError("cannot read trial log '" + path.string() + "'");
-    std::string line;
-    std::getline(in, line);
-    const std::vector<std::string_view> names = split(line);
+    std::string header_line, line;
+    std::getline(in, header_line);
+    const std::vector<std::string_view> names = split(header_line);  // views into header_line
     Index dimension = 0;
     while (3 + static_cast<std::size_t>(dimension) < names.size() &&
            names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
@@ -158,7 +161,14 @@ class TrialLog {
         throw FormatError(where(cells.size()) + ": expected " + std::to_string(names.size()) +
                           " cells, found " + std::to_string(cells.size()));
       }
-      const auto number_at = [&](std::size_t cell) { return parse(cells[cell], where(cell)); };
+      const auto number_at = [&](std::size_t cell) {
+        double value = 0.0;
+        const std::string_view text = cells[cell];
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (error != std::errc{} || end != text.data() + text.size())
+          throw FormatError(where(cell) + ": '" + std::string(text) + "' is not a number");
+        return value;
+      };
       Row& row = rows.emplace_back();
       const std::string_view trial = cells[0];
       if (std::from_chars(trial.data(), trial.data() + trial.size(), row.trial).ptr !=
@@ -199,14 +209,6 @@ class TrialLog {
         return cells;
       start = comma + 1;
     }
-  }
-
-  static double parse(std::string_view cell, const std::string& where) {
-    double value = 0.0;
-    const auto result = std::from_chars(cell.data(), cell.data() + cell.size(), value);
-    if (result.ec != std::errc{} || result.ptr != cell.data() + cell.size())
-      throw FormatError(where + ": '" + std::string(cell) + "' is not a number");
-    return value;
   }
 
   std::string m_header;

@@ -17,6 +17,7 @@
 /// emergency stop) is an expected outcome and comes back as a RigStatus value.
 #pragma once
 
+#include <cassert>
 #include <cmath>
 #include <concepts>
 #include <cstddef>
@@ -161,7 +162,10 @@ class [[nodiscard]] RigStatus {
   bool ok() const noexcept { return !m_fault.has_value(); }
   explicit operator bool() const noexcept { return ok(); }
   /// The fault. Requires !ok().
-  const RigFault& fault() const noexcept { return *m_fault; }
+  const RigFault& fault() const noexcept {
+    assert(m_fault.has_value() && "RigStatus::fault() of a successful status");
+    return *m_fault;
+  }
 
  private:
   std::optional<RigFault> m_fault;
