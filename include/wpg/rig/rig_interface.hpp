@@ -55,6 +55,8 @@ struct RigLimits {
   /// Most periods (settling plus recorded) one run may last.
   int max_periods = 10000;
 
+  friend bool operator==(const RigLimits&, const RigLimits&) = default;
+
   /// Throws InvalidArgument naming the first bad field.
   void validate() const {
     constexpr const char* kWho = "RigLimits";
@@ -80,6 +82,8 @@ struct RigInfo {
   double lever_radius_m = 0.36;
   /// Heave limits of the actuator.
   RigLimits limits{};
+
+  friend bool operator==(const RigInfo&, const RigInfo&) = default;
 
   /// Throws InvalidArgument naming the first bad field.
   void validate() const {

@@ -178,18 +178,7 @@ struct HelloReply {
   RigInfo info{};
   std::uint32_t max_trajectory_samples = kMaxTrajectorySamples;
   Snapshot snapshot{};
-  friend bool operator==(const HelloReply& a, const HelloReply& b) noexcept {
-    const RigLimits &la = a.info.limits, &lb = b.info.limits;
-    return a.version == b.version && a.nonce == b.nonce &&
-           a.info.sample_rate_hz == b.info.sample_rate_hz &&
-           a.info.plate_mass_kg == b.info.plate_mass_kg &&
-           a.info.lever_radius_m == b.info.lever_radius_m && la.max_abs_z_m == lb.max_abs_z_m &&
-           la.max_abs_velocity_m_s == lb.max_abs_velocity_m_s &&
-           la.max_abs_acceleration_m_s2 == lb.max_abs_acceleration_m_s2 &&
-           la.min_period_s == lb.min_period_s && la.max_period_s == lb.max_period_s &&
-           la.max_periods == lb.max_periods &&
-           a.max_trajectory_samples == b.max_trajectory_samples && a.snapshot == b.snapshot;
-  }
+  friend bool operator==(const HelloReply&, const HelloReply&) = default;
 };
 struct Ack {
   /// Sequence number of the command acknowledged.
