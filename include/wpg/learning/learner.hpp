@@ -6,7 +6,6 @@
 
 #include <cassert>
 #include <cmath>
-#include <concepts>
 #include <cstdint>
 #include <exception>
 #include <filesystem>

@@ -48,7 +48,8 @@ struct TrialResult {
   /// 1-based trial number.
   std::uint64_t trial = 0;
   TrialStatus status = TrialStatus::ok;
-  /// The measured reward of the candidate w + z (NaN unless status is ok).
+  /// The measured reward of the candidate w + z (NaN if the record was not scored: a rejected or
+  /// faulted trial, or an invalid record).
   double reward = std::numeric_limits<double>::quiet_NaN();
   /// The baseline b used by the update (NaN unless status is ok).
   double baseline = std::numeric_limits<double>::quiet_NaN();
