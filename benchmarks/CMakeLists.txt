@@ -28,3 +28,8 @@ target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
 # learning_curves: the paper's learning results (Figs. 5-7) on MockPlate (docs/learning.md).
 add_executable(learning_curves learning_curves.cpp)
 target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+
+# stroke_waveforms: the knots and presets of SymmetricStroke (docs/guide.md) and the strokes of a
+# wpg-learn log (the README figure).
+add_executable(stroke_waveforms stroke_waveforms.cpp)
+target_link_libraries(stroke_waveforms PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)

@@ -8,6 +8,9 @@ benchmarks/learning_curves:
 writes learning_fig5.png, learning_fig6.png and learning_fig7.png into that directory and prints
 the shell-vs-Gaussian statistics of Fig. 5 (per-seed trials to 90 / 95 % of the optimum and final
 true reward; Welch's t-test and the Mann-Whitney U test).
+
+It also draws, from the CSV of benchmarks/stroke_waveforms (scripts/make-figures.sh runs both):
+  stroke_knots.png     the 13 knots of SymmetricStroke and the --init presets (docs/guide.md).
 """
 import csv
 import math
@@ -161,6 +164,64 @@ def fig6_stats(out):
           f"{s['final_angle_deg'].std(ddof=1):.2f} deg")
 
 
+def read_columns(path):
+    """A CSV with a header row as a dict of float columns."""
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    return {name: data[name] for name in data.dtype.names}
+
+
+def stroke_knots(out):
+    """Paper Fig. 3: the knots of SymmetricStroke and the spline through them; the presets."""
+    z = read_columns(out / "stroke_waveforms.csv")
+    knots = read_rows(out / "stroke_knots.csv")
+    t = z["t_s"]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+
+    sel = [r for r in knots if r["stroke"] == "example"]
+    kt = np.array([float(r["t_s"]) for r in sel])
+    kz = 100 * np.array([float(r["z_m"]) for r in sel])
+    w = [float(r["knot_value"]) for r in sel]
+    ax.plot(t, 100 * z["example_m"], color="tab:blue", lw=1.8,
+            label="periodic cubic spline through the knots")
+    for tk in kt:
+        ax.axvline(tk, color="0.85", lw=0.6, zorder=0)
+    fixed = [0, 6, 12]
+    free = [k for k in range(13) if k not in fixed]
+    ax.plot(kt[free], kz[free], "o", color="tab:blue", ms=6, label="free knots: ±w1..w5")
+    ax.plot(kt[fixed], kz[fixed], "s", mfc="white", mec="k", ms=6,
+            label="fixed knots 1, 7, 13: z = 0")
+    for k in free:  # each label off the curve: left of a knot on a flank going away from 0
+        i = k if k < 6 else k - 6  # w_i, i = 1..5
+        side = -1 if i < 3 else (1 if i > 3 else 0)
+        up = 1 if k < 6 else -1
+        ax.annotate(f"w{i}" if up > 0 else f"−w{i}", (kt[k], kz[k]), textcoords="offset points",
+                    xytext=(9 * side, 8 * up), ha="center", va="center", fontsize=8.5)
+    ax.set_xticks(kt, [str(k + 1) for k in range(13)], fontsize=8)
+    ax.set_xlabel("knot k, at t = (k − 1) T/12")
+    ax.set_ylabel("z [cm]")
+    wtext = ", ".join(f"{v:g}" for v in w[1:6])
+    ax.set_title(f"SymmetricStroke: 13 knots, 5 parameters (w = {wtext})", fontsize=10)
+    ax.set_ylim(-3.7, 3.7)
+    ax.legend(fontsize=7.5, loc="lower left")
+    amplitude = 100 * np.abs(z["example_m"]).max()  # sampled finely enough for 3 digits
+    ax.text(0.99, 0.98, f"scaled so that peak |z| = A = {amplitude:.3g} cm",
+            transform=ax.transAxes, ha="right", va="top", fontsize=7.5)
+
+    for name, colour in (("square", "tab:red"), ("sine", "tab:green"), ("triangle", "tab:purple")):
+        sel = [r for r in knots if r["stroke"] == name]
+        bx.plot(t, 100 * z[f"{name}_m"], color=colour, lw=1.6, label=f"--init {name}")
+        bx.plot([float(r["t_s"]) for r in sel], [100 * float(r["z_m"]) for r in sel], "o",
+                color=colour, ms=3.5)
+    bx.set_xlabel(f"t [s]  (T = {t[-1]:g} s)")
+    bx.set_title("The presets of wpg-learn --init, with their knots", fontsize=10)
+    bx.legend(fontsize=8, loc="lower left")
+    for a in (ax, bx):
+        a.grid(alpha=0.3)
+        a.axhline(0, color="k", lw=0.6)
+    fig.tight_layout()
+    fig.savefig(out / "stroke_knots.png", dpi=130)
+
+
 def main():
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/figures")
     if (out / "learning_fig5.csv").exists():
@@ -171,6 +232,8 @@ def main():
         fig6_stats(out)
     if (out / "learning_fig7.csv").exists():
         fig7(out)
+    if (out / "stroke_knots.csv").exists():
+        stroke_knots(out)
 
 
 if __name__ == "__main__":

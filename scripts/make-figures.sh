@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target wpg-snr-curves reward_signals mock_plate_figures \
-  mock_plate_optimum learning_curves
+  mock_plate_optimum learning_curves stroke_waveforms
 bin=build/release/benchmarks
 out=docs/figures
 py=/usr/bin/python3
@@ -27,5 +27,9 @@ $py benchmarks/plot_mock_plate.py "$out"
 
 # Learning: Figs. 5, 6 and 7 analogues (docs/learning.md).
 "$bin/learning_curves" --figure all --seeds 10 --out "$out"
+
+# The stroke's knots and the --init presets, paper Fig. 3 (docs/guide.md); plot_learning.py below
+# draws stroke_knots.png.
+"$bin/stroke_waveforms" --out "$out"
 $py benchmarks/plot_learning.py "$out"
 echo "figures regenerated in $out/"
