@@ -9,8 +9,11 @@ writes learning_fig5.png, learning_fig6.png and learning_fig7.png into that dire
 the shell-vs-Gaussian statistics of Fig. 5 (per-seed trials to 90 / 95 % of the optimum and final
 true reward; Welch's t-test and the Mann-Whitney U test).
 
-It also draws, from the CSV of benchmarks/stroke_waveforms (scripts/make-figures.sh runs both):
-  stroke_knots.png     the 13 knots of SymmetricStroke and the --init presets (docs/guide.md).
+It also draws, from the CSV of benchmarks/stroke_waveforms and a default wpg-learn log
+(scripts/make-figures.sh runs all three):
+  stroke_knots.png     the 13 knots of SymmetricStroke and the --init presets (docs/guide.md);
+  readme_learning.png  the learning curve of the log beside its stroke going from the square
+                       to the triangle (README.md).
 """
 import csv
 import math
@@ -222,6 +225,38 @@ def stroke_knots(out):
     fig.savefig(out / "stroke_knots.png", dpi=130)
 
 
+def readme_learning(out):
+    """The default wpg-learn run: its learning curve beside its stroke, square to triangle."""
+    rows = read_rows(out / "readme_learning_log.csv")
+    ok = [r for r in rows if r["status"] == "ok"]
+    trial = np.array([int(r["trial"]) for r in ok])
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [1.15, 1]})
+    ax.plot(trial, [float(r["reward"]) for r in ok], ".", ms=3, color="0.6",
+            label="measured reward of each trial")
+    ax.plot(trial, [float(r["baseline"]) for r in ok], color="k", lw=1.4,
+            label="moving-average baseline")
+
+    z = read_columns(out / "readme_learning_waveforms.csv")
+    shown = [int(k[len("trial_"):-len("_m")]) for k in z if k.startswith("trial_")]
+    colours = plt.cm.viridis_r(np.linspace(0.15, 1.0, len(shown)))
+    for i, (n, colour) in enumerate(zip(shown, colours)):
+        ax.axvline(n, color=colour, lw=1.2, ls="--",
+                   label="trials whose stroke is drawn on the right" if i == 0 else None)
+        label = "trial 0: --init square" if n == 0 else f"after trial {n}"
+        bx.plot(z["t_s"], 100 * z[f"trial_{n}_m"], color=colour, lw=2, label=label)
+    tri = read_columns(out / "stroke_waveforms.csv")
+    bx.plot(tri["t_s"], 100 * tri["triangle_m"], "k:", lw=1.2, label="triangle preset")
+    ax.set(xlabel="trial (one 1-s flap each)", ylabel="reward $1/c_{mt}$ (dimensionless)",
+           title=f"Learning curve: wpg-learn with its defaults ({len(rows)} trials, seed 1)")
+    ax.legend(fontsize=8, loc="lower right")
+    bx.set(xlabel="t [s]", ylabel="z [cm]", title="The stroke: from the square to a triangle")
+    bx.legend(fontsize=8, loc="lower left")
+    for a in (ax, bx):
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "readme_learning.png", dpi=110)
+
+
 def main():
     out = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/figures")
     if (out / "learning_fig5.csv").exists():
@@ -234,6 +269,8 @@ def main():
         fig7(out)
     if (out / "stroke_knots.csv").exists():
         stroke_knots(out)
+    if (out / "readme_learning_log.csv").exists():
+        readme_learning(out)
 
 
 if __name__ == "__main__":

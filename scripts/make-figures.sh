@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target wpg-snr-curves reward_signals mock_plate_figures \
-  mock_plate_optimum learning_curves stroke_waveforms
+  mock_plate_optimum learning_curves stroke_waveforms wpg-learn
 bin=build/release/benchmarks
 out=docs/figures
 py=/usr/bin/python3
@@ -28,8 +28,16 @@ $py benchmarks/plot_mock_plate.py "$out"
 # Learning: Figs. 5, 6 and 7 analogues (docs/learning.md).
 "$bin/learning_curves" --figure all --seeds 10 --out "$out"
 
-# The stroke's knots and the --init presets, paper Fig. 3 (docs/guide.md); plot_learning.py below
-# draws stroke_knots.png.
+# The stroke's knots and the --init presets, paper Fig. 3 (docs/guide.md); the README figure: a
+# default wpg-learn run's log (its SHA-256 is the one tests/cli/wpg_learn.sh checks) and its stroke
+# after a few trials. plot_learning.py below draws stroke_knots.png and readme_learning.png.
 "$bin/stroke_waveforms" --out "$out"
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+rm -f "$out/readme_learning_log.csv"  # not --overwrite, which keeps the old log as <log>.tmp
+build/release/examples/wpg-learn --quiet --log "$out/readme_learning_log.csv" \
+  --checkpoint "$scratch/log.ckpt"
+"$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
+  --csv "$out/readme_learning_waveforms.csv"
 $py benchmarks/plot_learning.py "$out"
 echo "figures regenerated in $out/"
