@@ -49,6 +49,7 @@ struct Options {
   bool resume = false;
   bool overwrite = false;
   std::string plot_dir;
+  std::uint64_t plot_every = 0;  // 0: plot only at the end
   bool quiet = false;
 
   /// The settings a checkpoint must agree with to be resumed: everything but the file names, the
@@ -206,25 +207,30 @@ class Progress {
   std::chrono::steady_clock::time_point m_start;
 };
 
+/// gnuplot script after `dir`, `log`, `done`, `middle` and `total` are set. wpg-learn sets `tmp`
+/// to render into NAME.png.tmp and renames that over NAME.png (a viewer never sees a partial PNG).
 constexpr const char* kPlotScript = R"(
+if (!exists('tmp')) tmp = ''
 set datafile separator ','
 set terminal pngcairo size 900,500 noenhanced
 set grid
-set output dir.'/learning_curve.png'
-set title 'wpg-learn: reward (inverse cost of transport) per trial'
+set output dir.'/learning_curve.png'.tmp
+set title sprintf('wpg-learn: reward (inverse cost of transport) per trial, %d of %d trials', done, total)
 set xlabel 'trial'
-set ylabel 'reward 1/c_mt'
+set ylabel 'reward 1/c_mt (dimensionless)'
+set xrange [0:total]
 set key bottom right
-plot log using 1:(strcol(14) eq 'ok' ? $2 : NaN) every ::1 with points pt 7 ps 0.4 lc rgb '#8888cc' title 'measured', \
+plot log using 1:(strcol(14) eq 'ok' ? $2 : NaN) every ::1 with points pt 7 ps 0.4 lc rgb '#8888cc' title 'measured reward of each trial (w + z)', \
      '' using 1:(strcol(14) eq 'ok' ? $3 : NaN) every ::1 with lines lw 2 lc rgb '#cc3333' title 'baseline (moving average)'
-set output dir.'/waveforms.png'
-set title 'Stroke z(t): initial, middle and final'
+set output dir.'/waveforms.png'.tmp
+set title sprintf('Stroke z(t) after %d of %d trials', done, total)
 set xlabel 't [s]'
 set ylabel 'z [m]'
+set xrange [*:*]
 set key top right
-plot dir.'/waveforms.csv' using (strcol(1) eq 'initial' ? $2 : NaN):3 every ::1 with lines lw 2 title 'initial', \
-     '' using (strcol(1) eq 'middle' ? $2 : NaN):3 every ::1 with lines lw 2 title 'middle', \
-     '' using (strcol(1) eq 'final' ? $2 : NaN):3 every ::1 with lines lw 2 title 'final'
+plot dir.'/waveforms.csv' using (strcol(1) eq 'initial' ? $2 : NaN):3 every ::1 with lines lw 2 title 'initial (trial 0)', \
+     '' using (strcol(1) eq 'middle' ? $2 : NaN):3 every ::1 with lines lw 2 title sprintf('after trial %d', middle), \
+     '' using (strcol(1) eq 'final' ? $2 : NaN):3 every ::1 with lines lw 2 title sprintf('after trial %d', done)
 )";
 
 /// `text` as a gnuplot single-quoted string, inside which nothing is substituted or escaped
@@ -239,11 +245,14 @@ std::string gnuplot_quoted(const std::string& text) {
   return out + "'";
 }
 
-/// Runs `gnuplot SCRIPT` directly, without a shell; throws if it cannot start or fails.
+/// Runs `gnuplot -e "tmp='.tmp'" SCRIPT` directly, without a shell; throws if it cannot start or
+/// fails.
 void run_gnuplot(const fs::path& script) {
   std::string program = "gnuplot";
+  std::string option = "-e";
+  std::string command = "tmp = '.tmp'";
   std::string argument = script.string();
-  char* argv[] = {program.data(), argument.data(), nullptr};
+  char* argv[] = {program.data(), option.data(), command.data(), argument.data(), nullptr};
   pid_t pid = 0;
   if (const int error = ::posix_spawnp(&pid, program.c_str(), nullptr, nullptr, argv, environ)) {
     throw std::runtime_error("cannot run gnuplot (" + std::string(std::strerror(error)) +
@@ -260,7 +269,8 @@ void run_gnuplot(const fs::path& script) {
 }
 
 /// Writes DIR/waveforms.csv and DIR/plot.gp, and renders DIR/learning_curve.png and
-/// DIR/waveforms.png by running gnuplot on plot.gp.
+/// DIR/waveforms.png by running gnuplot on plot.gp, each into NAME.png.tmp first and then renamed
+/// over NAME.png, so that a viewer sees the previous PNG or the new one, never a partial one.
 void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
           std::uint64_t trials_done) {
   fs::create_directories(o.plot_dir);
@@ -270,15 +280,14 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
   };
   std::ofstream csv(fs::path(o.plot_dir) / "waveforms.csv");
   csv << "label,t,z\n";
+  const std::uint64_t middle = std::max<std::uint64_t>(1, trials_done / 2);
   const std::pair<const char*, Parameters> curves[] = {
-      {"initial", w0},
-      {"middle", policy_after(std::max<std::uint64_t>(1, trials_done / 2))},
-      {"final", policy_after(trials_done)}};
+      {"initial", w0}, {"middle", policy_after(middle)}, {"final", policy_after(trials_done)}};
   for (const auto& [label, w] : curves) {
     const auto z = stroke.waveform(w);
     for (int i = 0; i <= 200; ++i) {
       const double t = z.period() * i / 200.0;
-      csv << label << ',' << t << ',' << z(t) << '\n';
+      csv << label << ',' << wpg::detail::to_text(t) << ',' << wpg::detail::to_text(z(t)) << '\n';
     }
   }
   csv.close();
@@ -286,11 +295,16 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
   std::ofstream gp(script);
   gp << "dir = " << gnuplot_quoted(fs::absolute(o.plot_dir).string()) << '\n'
      << "log = " << gnuplot_quoted(fs::absolute(o.log).string()) << '\n'
+     << "done = " << trials_done << "\nmiddle = " << middle << "\ntotal = " << o.trials << '\n'
      << kPlotScript;
   gp.close();
   if (!csv || !gp)
     throw std::runtime_error("cannot write the plot data into '" + o.plot_dir + "'");
   run_gnuplot(fs::absolute(script));  // absolute: a DIR starting with - is not an option
+  for (const char* png : {"learning_curve.png", "waveforms.png"}) {
+    const fs::path path = fs::path(o.plot_dir) / png;
+    fs::rename(fs::path(path) += ".tmp", path);  // atomic: the same directory
+  }
 }
 
 template <class Rig, class Optimizer>
@@ -311,12 +325,25 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
   progress.set_first(learner.trials_done());
   double smoothed = std::nan("");
   RewardWindows rewards;
+  bool plot_during_run = o.plot_every > 0;
   const auto summary = learner.run([&](const wpg::TrialResult& r) {
     if (r.status == wpg::TrialStatus::ok) {
       smoothed = std::isnan(smoothed) ? r.reward : 0.9 * smoothed + 0.1 * r.reward;
       rewards.add(r.reward);
     }
     progress.update(r, smoothed);
+    // --plot-every: counted in trials of the whole run, so a resumed run keeps the cadence; the
+    // last trial is plotted below. A failed plot stops these, not the learning.
+    if (plot_during_run && r.trial % o.plot_every == 0 && r.trial < o.trials) {
+      try {
+        plot(o, stroke, w0 / w0.norm() * r.w.norm(), r.trial);
+      } catch (const std::exception& e) {
+        const bool bar = !o.quiet && ::isatty(STDERR_FILENO) == 1;  // end the bar's line
+        std::fprintf(stderr, "%swpg-learn: --plot-every: %s; no more plots until the end\n",
+                     bar ? "\n" : "", e.what());
+        plot_during_run = false;
+      }
+    }
     return true;
   });
 
@@ -374,6 +401,8 @@ void check(Options& o) {
         "--plot: gnuplot reads its script line by line, so neither --plot nor --log "
         "may contain a newline");
   }
+  if (o.plot_every > 0 && o.plot_dir.empty())
+    throw UsageError("--plot-every: needs --plot DIR, the directory to draw into");
   if (o.checkpoint.empty())
     o.checkpoint = o.log + ".ckpt";
   if (o.resume) {
@@ -451,6 +480,11 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", o.resume, "continue the run saved in --checkpoint");
   app.add_flag("--overwrite", o.overwrite, "replace an existing log and checkpoint");
   app.add_option("--plot", o.plot_dir, "write learning_curve.png and waveforms.png into DIR");
+  app.add_option("--plot-every", o.plot_every,
+                 "with --plot: also redraw the PNGs every N trials during the run (0: only at "
+                 "the end)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress display");
   try {
     app.parse(argc, argv);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # End-to-end checks of the wpg-learn executable: bad flags exit with 2 and clobber nothing; resume
 # refuses settings that differ in any digit; a huge --trials runs; a checkpoint's missing
-# directory is created; --plot paths with quotes and shell syntax are plotted and run nothing; and
+# directory is created; --plot paths with quotes and shell syntax are plotted and run nothing;
+# --plot-every redraws during the run and across a resume; and
 # a run killed midway (SIGKILL) and resumed ends with the same log and checkpoint, byte for byte,
 # as a run that never stopped.
 # Usage: wpg_learn.sh PATH/TO/wpg-learn
@@ -37,6 +38,8 @@ expect_usage_error "no checkpoint" --resume --log "$dir/none.csv"
 expect_usage_error "expected mock, tcp://HOST:PORT" --rig tcp:/missing-slash --log "$dir/x.csv"
 expect_usage_error "newline" --plot "$dir/a
 b" --log "$dir/x.csv"
+expect_usage_error "--plot-every: needs --plot DIR" --plot-every 10 --log "$dir/x.csv"
+expect_usage_error "--plot-every" --plot-every -1 --plot "$dir/p" --log "$dir/x.csv"
 [ ! -e "$dir/x.csv" ] || fail "a rejected invocation created its log"
 
 echo "precious" >"$dir/keep.csv"
@@ -80,8 +83,37 @@ if command -v gnuplot >/dev/null; then
   done
   [ ! -e "$dir/injected1" ] && [ ! -e "$dir/injected2" ] ||
     fail "a command in the --plot path was run"
+
+  # --plot-every 10: gnuplot draws after trials 10 and 20 of a 30-trial run, while the run goes
+  # on, and once more at the end; the PNGs of the first drawing are there for the second. A
+  # gnuplot in front of the real one records, at each call, the trials in the log and the PNGs
+  # in the directory. A resumed run keeps the cadence (trial 40) and draws the whole log.
+  mkdir -p "$dir/bin"
+  cat >"$dir/bin/gnuplot" <<EOF
+#!/bin/sh
+echo "\$((\$(wc -l <"$dir/every/log.csv") - 1)) \$(ls "$dir/every" | grep -c 'png\$')" >>"$dir/calls"
+exec "$(command -v gnuplot)" "\$@"
+EOF
+  chmod +x "$dir/bin/gnuplot"
+  PATH="$dir/bin:$PATH" "$learn" --quiet --trials 30 --plot-every 10 --plot "$dir/every" \
+    --log "$dir/every/log.csv" || fail "the --plot-every run failed"
+  "$learn" --quiet --trials 30 --log "$dir/plain.csv" || fail "the 30-trial run failed"
+  cmp -s "$dir/every/log.csv" "$dir/plain.csv" || fail "--plot-every changed the log"
+  calls=$(paste -sd, "$dir/calls")
+  [ "$calls" = "10 0,20 2,30 2" ] ||
+    fail "--plot-every 10 of 30 trials: gnuplot saw (trials, PNGs) '$calls', not '10 0,20 2,30 2'"
+  PATH="$dir/bin:$PATH" "$learn" --quiet --trials 50 --plot-every 10 --plot "$dir/every" \
+    --log "$dir/every/log.csv" --resume || fail "the resumed --plot-every run failed"
+  calls=$(paste -sd, "$dir/calls")
+  [ "$calls" = "10 0,20 2,30 2,40 2,50 2" ] ||
+    fail "--plot-every across a resume: gnuplot saw '$calls', not '... 40 2,50 2'"
+  grep -qx "done = 50" "$dir/every/plot.gp" || fail "the last plot.gp does not draw 50 trials"
+  for png in learning_curve.png waveforms.png; do
+    [ -s "$dir/every/$png" ] || fail "--plot-every did not leave $png"
+    [ ! -e "$dir/every/$png.tmp" ] || fail "--plot-every left $png.tmp behind"
+  done
 else
-  echo "note: gnuplot is not installed; the --plot check is skipped"
+  echo "note: gnuplot is not installed; the --plot checks are skipped"
 fi
 
 # The default run writes the log it wrote before the Learner became generic (f48c527), byte for
