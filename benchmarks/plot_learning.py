@@ -232,7 +232,7 @@ def readme_learning(out):
     trial = np.array([int(r["trial"]) for r in ok])
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4), gridspec_kw={"width_ratios": [1.15, 1]})
     ax.plot(trial, [float(r["reward"]) for r in ok], ".", ms=3, color="0.6",
-            label="measured reward of each trial")
+            label="measured reward of each trial (w + z)")
     ax.plot(trial, [float(r["baseline"]) for r in ok], color="k", lw=1.4,
             label="moving-average baseline")
 
