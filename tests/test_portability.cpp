@@ -10,7 +10,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <set>
 #include <string>
 #include <vector>
@@ -33,10 +32,24 @@ struct Include {
   bool in_posix_block = false;
 };
 
+/// The header named by an `#include <...>` or `#include "..."` line, or "" for any other line.
+std::string included(const std::string& line) {
+  std::size_t at = line.find_first_not_of(" \t");
+  if (at == std::string::npos || line[at] != '#')
+    return "";
+  at = line.find_first_not_of(" \t", at + 1);
+  if (at == std::string::npos || line.compare(at, 7, "include") != 0)
+    return "";
+  at = line.find_first_not_of(" \t", at + 7);
+  if (at == std::string::npos || (line[at] != '<' && line[at] != '"'))
+    return "";
+  const std::size_t end = line.find(line[at] == '<' ? '>' : '"', at + 1);
+  return end == std::string::npos ? "" : line.substr(at + 1, end - at - 1);
+}
+
 std::vector<Include> includes_of(const std::string& header) {
   std::ifstream in(include_dir() / header);
   EXPECT_TRUE(in) << "cannot read " << header;
-  static const std::regex kInclude(R"(^\s*#\s*include\s*[<"]([^>"]+)[>"])");
   std::vector<Include> out;
   bool posix_block = false;
   for (std::string line; std::getline(in, line);) {
@@ -44,9 +57,8 @@ std::vector<Include> includes_of(const std::string& header) {
       posix_block = true;
     else if (posix_block && line.rfind("#endif", 0) == 0)
       posix_block = false;
-    std::smatch m;
-    if (std::regex_search(line, m, kInclude))
-      out.push_back({header, m[1].str(), posix_block});
+    if (const std::string name = included(line); !name.empty())
+      out.push_back({header, name, posix_block});
   }
   return out;
 }
