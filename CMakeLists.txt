@@ -34,15 +34,36 @@ if(WPG_BUILD_TESTS OR WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   find_package(Threads REQUIRED)
 endif()
 
-if(WPG_BUILD_TESTS)
-  enable_testing()
-  add_subdirectory(tests)
+if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
+  # wpg_tool: what every wpg executable shares, the generated header <wpg_tool.hpp> (its --version
+  # line: PROJECT_VERSION and the commit configured from, and the exit-code contract) and CLI11.
+  find_package(CLI11 CONFIG REQUIRED)
+  set(WPG_GIT_COMMIT "unknown")
+  find_package(Git QUIET)
+  if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)  # not the commit of a repository around us
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD
+                    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                    OUTPUT_VARIABLE commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
+                    RESULT_VARIABLE result)
+    if(result EQUAL 0 AND commit MATCHES "^[0-9a-f]+$")
+      set(WPG_GIT_COMMIT ${commit})
+    endif()
+  endif()
+  configure_file(cmake/wpg_tool.hpp.in ${PROJECT_BINARY_DIR}/generated/wpg_tool.hpp @ONLY)
+  add_library(wpg_tool INTERFACE)
+  target_include_directories(wpg_tool INTERFACE ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(wpg_tool INTERFACE CLI11::CLI11)
 endif()
+
 if(WPG_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 if(WPG_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(WPG_BUILD_TESTS)  # after the executables: the tests look up which exist and which install
+  enable_testing()
+  add_subdirectory(tests)
 endif()
 if(WPG_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)

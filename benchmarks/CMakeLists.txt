@@ -9,22 +9,21 @@ foreach(source IN LISTS WPG_BENCH_SOURCES)
                                         Threads::Threads)
 endforeach()
 
-# MockPlate tools: the figures of docs/mock-plate.md and the optimum search.
-find_package(CLI11 CONFIG REQUIRED)
+# MockPlate tools: the figures of docs/mock-plate.md and the optimum search. Every tool links
+# wpg_tool: CLI11 and <wpg_tool.hpp> (--version, exit codes).
 foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum)
   add_executable(${tool} ${tool}.cpp)
-  target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+  target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings wpg_tool)
 endforeach()
 
 # wpg-snr-curves: SNR against sampling magnitude, the analogue of paper Fig. 4 (docs/snr.md).
-find_package(CLI11 CONFIG REQUIRED)
 add_executable(wpg-snr-curves snr_curves.cpp)
-target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11 Threads::Threads)
+target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings wpg_tool Threads::Threads)
 
 # reward_signals: the CSV behind docs/figures/reward_signals.png (docs/reward.md).
 add_executable(reward_signals reward_signals.cpp)
-target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings wpg_tool)
 
 # learning_curves: the paper's learning results (Figs. 5-7) on MockPlate (docs/learning.md).
 add_executable(learning_curves learning_curves.cpp)
-target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings CLI11::CLI11)
+target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings wpg_tool)

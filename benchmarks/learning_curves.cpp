@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -269,6 +270,9 @@ void fig6_fig7(const Options& o, bool want6, bool want7) {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"Reproduce the paper's learning results (Figs. 5-7) on MockPlate as CSV"};
+  wpg_tool::describe(app, "learning_curves",
+                     {"learning_curves --out docs/figures",
+                      "learning_curves --figure fig6 --seeds 4 --out out/learning"});
   app.add_option("--figure", o.figure, "fig5, fig6, fig7 or all")
       ->check(CLI::IsMember({"fig5", "fig6", "fig7", "all"}))
       ->capture_default_str();
@@ -297,7 +301,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--out", o.out, "directory for the CSV files")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
   try {
     fs::create_directories(o.out);
     if (o.figure == "fig5" || o.figure == "all")

@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -44,9 +45,14 @@ std::vector<double> spin_down(wpg::Medium medium, double& dt_s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the MockPlate analogues of paper Figs. 2 and 8 as CSV"};
+  wpg_tool::describe(app, "mock_plate_figures", {"mock_plate_figures --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
 
   // Fig. 2: spin-down, no heaving.
   double dt = 0.0;

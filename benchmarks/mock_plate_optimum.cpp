@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -141,9 +142,15 @@ void print_one_flap_statistics(const wpg::SymmetricStroke& stroke, const char* n
 
 int main(int argc, char** argv) {
   CLI::App app{"Nelder-Mead search for the MockPlate's most efficient SymmetricStroke"};
+  wpg_tool::describe(app, "mock_plate_optimum",
+                     {"mock_plate_optimum --out docs/figures/mock_plate_optimum.csv"});
   std::string out = "docs/figures/mock_plate_optimum.csv";
   app.add_option("--out", out, "CSV to write")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
 
   const wpg::SymmetricStroke stroke;
   std::ofstream csv(out);

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 
@@ -100,9 +101,14 @@ void write_response(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the CSV behind docs/figures/reward_signals.png"};
+  wpg_tool::describe(app, "reward_signals", {"reward_signals --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
   write_signals(out + "/reward_signals.csv");
   write_response(out + "/reward_filter_response.csv");
   return 0;

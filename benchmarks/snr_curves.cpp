@@ -4,6 +4,8 @@
 // point w0 = (1, 0) (|grad J| = 2; the paper does not give its point), for shell AND Gaussian.
 //
 //   wpg-snr-curves --csv docs/figures/snr_vs_magnitude.csv
+//
+// A bad flag or value is exit code 2, an unwritable CSV 1 (wpg_tool.hpp).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -14,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -29,7 +32,14 @@ struct DiagonalBowl {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"SNR of the WP update against the sampling magnitude (paper Fig. 4)"};
+  CLI::App app{
+      "wpg-snr-curves: the SNR of the WP update against the sampling magnitude (paper Fig. 4), as "
+      "CSV"};
+  wpg_tool::describe(
+      app, "wpg-snr-curves",
+      {"wpg-snr-curves --csv docs/figures/snr_vs_magnitude.csv",
+       "wpg-snr-curves --samplers shell --noise-vars 0,0.26 --samples 20000",
+       "wpg-snr-curves --dim 5 --hessian 2,2,2,2,8 --point 1,1,0,0,0 --csv out.csv"});
   std::vector<std::string> samplers{"shell", "gaussian"};
   int dim = 2;
   std::vector<double> noise_vars{0.0, 0.13, 0.26, 0.39, 0.52, 0.65};
@@ -45,31 +55,46 @@ int main(int argc, char** argv) {
   std::string csv;
   app.add_option("--samplers", samplers, "Distributions to sweep: shell, gaussian")
       ->delimiter(',')
-      ->check(CLI::IsMember({"shell", "gaussian"}));
-  app.add_option("--dim", dim, "Number of parameters N (>= 2)")->check(CLI::Range(2, 1000));
+      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->capture_default_str();
+  app.add_option("--dim", dim, "Number of parameters N (>= 2)")
+      ->check(CLI::Range(2, 1000))
+      ->capture_default_str();
   app.add_option("--noise-vars", noise_vars, "Variances sigma_v^2 of the additive noise")
       ->delimiter(',')
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--hessian", hessian,
                  "Diagonal of the Hessian: one value h for h I, or N values (no closed form "
                  "unless all equal)")
-      ->delimiter(',');
-  app.add_option("--point", point,
-                 "w0, N values (the bowl's minimum is the origin; default (1, 0, ..., 0))")
-      ->delimiter(',');
-  app.add_option("--baseline-error", baseline_error, "e = J(w0) - b, the baseline's error");
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--point", point, "w0, N values (the bowl's minimum is the origin)")
+      ->delimiter(',')
+      ->default_str("1,0,...,0");
+  app.add_option("--baseline-error", baseline_error, "e = J(w0) - b, the baseline's error")
+      ->capture_default_str();
   app.add_option("--magnitude-min", magnitude_min, "Smallest RMS magnitude sqrt(E|z|^2)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--magnitude-max", magnitude_max, "Largest RMS magnitude")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--steps", steps, "Magnitudes, log-spaced from min to max")
-      ->check(CLI::Range(1, 100000));
-  app.add_option("--samples", samples, "Monte-Carlo samples per point");
-  app.add_option("--seed", seed, "Seed of the wpg::Rng (each point: seed + its index)");
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  app.add_option("--samples", samples, "Monte-Carlo samples per point")->capture_default_str();
+  app.add_option("--seed", seed, "Seed of the wpg::Rng (each point: seed + its index)")
+      ->capture_default_str();
   app.add_option("--threads", threads, "Worker threads of the estimator")
-      ->check(CLI::Range(1u, 256u));
-  app.add_option("--csv", csv, "Output CSV file (default: stdout)");
-  CLI11_PARSE(app, argc, argv);
+      ->check(CLI::Range(1u, 256u))
+      ->capture_default_str();
+  app.add_option("--csv", csv, "Output CSV file")->default_str("stdout");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
 
   try {
     const auto n = static_cast<wpg::Index>(dim);
@@ -146,6 +171,9 @@ int main(int argc, char** argv) {
     out.flush();
     if (!out)
       throw std::runtime_error("writing the CSV failed");
+  } catch (const wpg::InvalidArgument& e) {  // a flag's value, found by wpg or by the checks above
+    std::cerr << "wpg-snr-curves: " << e.what() << '\n';
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "wpg-snr-curves: " << e.what() << '\n';
     return 1;

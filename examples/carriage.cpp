@@ -6,17 +6,28 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <string>
+
+#include <CLI/CLI.hpp>
 
 #include "carriage_rig.hpp"
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 int main(int argc, char** argv) {
-  if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
-    std::cerr << "usage: wpg-carriage [DIR]   (default DIR: out/carriage)\n"
-                 "exit codes: 0 done, 1 runtime error, 2 usage error, 3 rig fault\n";
-    return 2;
+  CLI::App app{
+      "wpg-carriage: learns the paper's stroke on the simulated towing carriage of "
+      "carriage_rig.hpp (200 one-flap trials); run it again on DIR to continue."};
+  wpg_tool::describe(app, "wpg-carriage", {"wpg-carriage", "wpg-carriage out/carriage2"});
+  std::string dir_name = "out/carriage";
+  app.add_option("DIR", dir_name, "directory of the trial log and the checkpoint")
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
   }
-  const std::filesystem::path dir = argc == 2 ? argv[1] : "out/carriage";
+  const std::filesystem::path dir = dir_name;
   try {
     std::filesystem::create_directories(dir);
     CarriageRig rig;

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -36,7 +37,10 @@ int run(Sampler sampler, double learning_rate, double noise_sd, int trials, std:
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Weight perturbation on a noisy 5-D quadratic bowl; CSV on stdout."};
+  CLI::App app{"wpg-quadratic: weight perturbation on a noisy 5-D quadratic bowl; CSV on stdout."};
+  wpg_tool::describe(app, "wpg-quadratic",
+                     {"wpg-quadratic > quadratic.csv",
+                      "wpg-quadratic --sampler gaussian --noise 0.1 --trials 500 > gaussian.csv"});
   std::string sampler = "shell";
   double magnitude = 0.2;
   double learning_rate = 0.5;
@@ -62,7 +66,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return wpg_tool::exit_code(app, e);
   }
   if (sampler == "shell") {
     return run(wpg::ShellSampler<5>(magnitude), learning_rate, noise_sd, trials, seed);

@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
 
@@ -406,6 +407,12 @@ int main(int argc, char** argv) {
   CLI::App app{
       "wpg-learn: learn the heaving plate's stroke by weight perturbation (shell "
       "sampling, one-flap online trials by default)."};
+  wpg_tool::describe(app, "wpg-learn",
+                     {"wpg-learn --log out/learn/log.csv --plot out/learn",
+                      "wpg-learn --log out/learn/log.csv --trials 800 --resume",
+                      "wpg-learn --sampler gaussian --periods-per-trial 3 --settling-periods 12 "
+                      "--log out/episodic/log.csv",
+                      "wpg-learn --rig tcp://127.0.0.1:5555 --log out/rig/log.csv"});
   Options o;
   app.add_option("--rig", o.rig,
                  "mock (the simulated plate), tcp://HOST:PORT or serial:PATH[@BAUD]")
@@ -417,9 +424,10 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--sigma", o.sigma,
-                 "Gaussian sigma per component, as a fraction of |w| (default: radius/sqrt(5), "
-                 "the same RMS magnitude as the shell)")
-      ->check(CLI::PositiveNumber);
+                 "Gaussian sigma per component, as a fraction of |w|; the default gives the "
+                 "shell's RMS magnitude")
+      ->check(CLI::PositiveNumber)
+      ->default_str("radius/sqrt(5)");
   app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -447,16 +455,17 @@ int main(int argc, char** argv) {
   app.add_option("--seed", o.seed, "seeds both the learner and the simulated plate")
       ->capture_default_str();
   app.add_option("--log", o.log, "trial log (CSV)")->capture_default_str();
-  app.add_option("--checkpoint", o.checkpoint, "checkpoint file (default: <log>.ckpt)");
+  app.add_option("--checkpoint", o.checkpoint, "checkpoint file")->default_str("<log>.ckpt");
   app.add_flag("--resume", o.resume, "continue the run saved in --checkpoint");
   app.add_flag("--overwrite", o.overwrite, "replace an existing log and checkpoint");
-  app.add_option("--plot", o.plot_dir, "write learning_curve.png and waveforms.png into DIR");
+  app.add_option("--plot", o.plot_dir,
+                 "write learning_curve.png and waveforms.png into DIR (default: no plots)");
   app.add_flag("--quiet", o.quiet, "no progress display");
   try {
     app.parse(argc, argv);
     check(o);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return wpg_tool::exit_code(app, e);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "wpg-learn: %s\n", e.what());
     return 2;

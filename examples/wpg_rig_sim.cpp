@@ -1,6 +1,7 @@
 // wpg-rig-sim: a plate controller emulator. It serves the rig protocol (docs/protocol.md) over
 // TCP or a pseudo-terminal with a MockPlate behind it, optionally injecting faults, so that
-// `wpg-learn --rig tcp://...` or `--rig serial:...` can be exercised without hardware.
+// `wpg-learn --rig tcp://...` or `--rig serial:...` can be exercised without hardware. A bad flag
+// or --listen address is exit code 2, a listener that cannot start 1 (wpg_tool.hpp).
 #include <atomic>
 #include <csignal>
 #include <cstdint>
@@ -10,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/driver.hpp>
 
 namespace {
@@ -25,6 +27,11 @@ extern "C" void on_signal(int) {
 int main(int argc, char** argv) {
   CLI::App app{"wpg-rig-sim: emulates the heaving plate's controller (rig protocol v" +
                std::to_string(wpg::protocol::kVersion) + ") with a MockPlate behind it."};
+  wpg_tool::describe(
+      app, "wpg-rig-sim",
+      {"wpg-rig-sim --listen tcp://127.0.0.1:5555   # then: wpg-learn --rig tcp://127.0.0.1:5555",
+       "wpg-rig-sim --listen pty --realtime         # prints the serial:PATH to pass as --rig",
+       "wpg-rig-sim --listen tcp://127.0.0.1:0 --drop-rate 0.01 --fault-after 300"});
   std::string listen = "tcp://127.0.0.1:5555";
   std::uint64_t seed = 1;
   wpg::RigEmulatorParams p;
@@ -36,29 +43,58 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--realtime", p.realtime, "release samples on the rig's clock, not at once");
   app.add_option("--drop-rate", p.drop_rate, "probability of dropping a frame, either direction")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--corrupt-rate", p.corrupt_rate, "probability of flipping a bit in a frame")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--duplicate-rate", p.duplicate_rate, "probability of sending a frame twice")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   app.add_option("--delay-ms", p.delay_ms, "delay before every frame sent [ms]")
-      ->check(CLI::Range(0, 60000));
+      ->check(CLI::Range(0, 60000))
+      ->capture_default_str();
   app.add_option("--disconnect-after", p.disconnect_after,
-                 "close the connection once after this many frames sent");
+                 "close the connection once after this many frames sent (0: never)")
+      ->capture_default_str();
   app.add_option("--stall-after", p.stall_after,
-                 "stop answering once after this many frames sent, until the host disconnects");
+                 "stop answering once after this many frames sent, until the host disconnects "
+                 "(0: never)")
+      ->capture_default_str();
   app.add_option("--fault-after", p.fault_after,
-                 "latch a non-recoverable hardware fault after this many frames sent");
+                 "latch a non-recoverable hardware fault after this many frames sent (0: never)")
+      ->capture_default_str();
   app.add_option("--nan-samples", p.nan_samples,
                  "probability that a sample batch holds a NaN or out-of-range sample")
-      ->check(CLI::Range(0.0, 1.0));
-  CLI11_PARSE(app, argc, argv);
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  wpg::RigAddress address;  // of --listen tcp://HOST:PORT
+  try {
+    app.parse(argc, argv);
+    if (listen != "pty") {
+      try {
+        address = wpg::parse_rig_address(listen);
+      } catch (const wpg::InvalidArgument& e) {
+        throw wpg::InvalidArgument("--listen: expected tcp://HOST:PORT or pty; " +
+                                   std::string(e.what()));
+      }
+      if (address.kind != wpg::RigAddress::Kind::tcp)
+        throw wpg::InvalidArgument("--listen: expected tcp://HOST:PORT or pty (got '" + listen +
+                                   "')");
+    }
+    p.plate = wpg::MockPlateParams{.seed = seed};
+    p.validate();
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  } catch (const wpg::InvalidArgument& e) {
+    std::fprintf(stderr, "wpg-rig-sim: %s\n", e.what());
+    return 2;
+  }
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGPIPE, SIG_IGN);
   try {
-    p.plate = wpg::MockPlateParams{.seed = seed};
     wpg::RigEmulator emulator(p);
     if (listen == "pty") {
       wpg::Pty pty = wpg::open_pty();
@@ -69,11 +105,7 @@ int main(int argc, char** argv) {
         emulator.serve(link, g_stop);
       return 0;
     }
-    const wpg::RigAddress a = wpg::parse_rig_address(listen);
-    if (a.kind != wpg::RigAddress::Kind::tcp)
-      throw wpg::InvalidArgument("--listen: expected tcp://HOST:PORT or pty (got '" + listen +
-                                 "')");
-    wpg::TcpListener listener(a.port, a.host_or_path);
+    wpg::TcpListener listener(address.port, address.host_or_path);
     std::printf("wpg-rig-sim: serving on %s\n", listener.address().c_str());
     std::fflush(stdout);
     emulator.serve(listener, g_stop);

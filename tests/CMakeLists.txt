@@ -40,3 +40,18 @@ if(WPG_BUILD_EXAMPLES)
                                           $<TARGET_FILE:wpg-learn> $<TARGET_FILE:wpg-rig-sim>)
   set_tests_properties(cli.wpg_learn_rig PROPERTIES TIMEOUT 300)
 endif()
+
+# Every executable: --version, --help with examples and exit codes, exit code 2 for a bad flag or
+# value, 1 for a runtime error.
+set(tools)
+foreach(tool IN ITEMS wpg-learn wpg-rig-sim wpg-snr-curves wpg-quadratic wpg-carriage
+                      mock_plate_optimum mock_plate_figures learning_curves reward_signals)
+  if(TARGET ${tool})
+    list(APPEND tools $<TARGET_FILE:${tool}>)
+  endif()
+endforeach()
+if(tools)
+  add_test(NAME cli.tools COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tools.sh
+                                  "${PROJECT_VERSION} (${WPG_GIT_COMMIT})" ${tools})
+  set_tests_properties(cli.tools PROPERTIES TIMEOUT 300)
+endif()
