@@ -63,6 +63,11 @@ int main(int argc, char** argv) {
     csv << "time_s,water_rad_s,air_rad_s\n";
     for (std::size_t i = 0; i < water.size(); ++i)
       csv << (static_cast<double>(i) + 0.5) * dt << ',' << water[i] << ',' << air[i] << '\n';
+    if (!csv.flush()) {
+      std::fprintf(stderr, "mock_plate_figures: cannot write %s/mock_plate_spin_down.csv\n",
+                   out.c_str());
+      return 1;
+    }
   }
 
   // Fig. 8: steady forward speed of sine strokes of the default amplitude.
@@ -104,6 +109,11 @@ int main(int argc, char** argv) {
     csv << 1.0 / period << ',' << period << ',' << mean << ',' << mean * lever << ',' << sd * lever
         << '\n';
     std::printf(" %12.4f  %17.4f\n", 1.0 / period, mean * lever);
+  }
+  if (!csv.flush()) {
+    std::fprintf(stderr, "mock_plate_figures: cannot write %s/mock_plate_speed_frequency.csv\n",
+                 out.c_str());
+    return 1;
   }
   std::printf("wrote %s/mock_plate_spin_down.csv and %s/mock_plate_speed_frequency.csv\n",
               out.c_str(), out.c_str());

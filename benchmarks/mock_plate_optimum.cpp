@@ -154,6 +154,10 @@ int main(int argc, char** argv) {
 
   const wpg::SymmetricStroke stroke;
   std::ofstream csv(out);
+  if (!csv) {
+    std::fprintf(stderr, "mock_plate_optimum: cannot open %s for writing\n", out.c_str());
+    return 1;
+  }
   csv.precision(6);
   csv << "name,w1,w2,w3,w4,w5,reward,energy_j,angular_speed_rad_s,max_tracking_error_m\n";
   const auto write = [&](const char* name, Parameters w) {
@@ -188,6 +192,11 @@ int main(int argc, char** argv) {
     }
   }
   write("optimum", best);
+  csv.close();
+  if (!csv) {
+    std::fprintf(stderr, "mock_plate_optimum: cannot write %s\n", out.c_str());
+    return 1;
+  }
   std::printf("wrote %s\n", out.c_str());
   for (const auto& [name, w] : presets)
     print_one_flap_statistics(stroke, name, w);

@@ -22,7 +22,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-void write_signals(const std::string& path) {
+/// Returns false if `path` could not be written.
+bool write_signals(const std::string& path) {
   const double amplitude = 0.05;
   const double damping = 5.0;
   const double static_force = 5.0;
@@ -66,9 +67,11 @@ void write_signals(const std::string& path) {
   const double truth = damping * amplitude * amplitude * w * w / 2.0;
   std::cout << "one flap: E = " << b.energy_j << " J (closed form " << truth
             << " J), tare = " << b.tare_force_n << " N, reward = " << b.reward() << '\n';
+  return static_cast<bool>(os.flush());
 }
 
-void write_response(const std::string& path) {
+/// Returns false if `path` could not be written.
+bool write_response(const std::string& path) {
   const double fs = 1000.0;
   const wpg::Index n = 4000;
   wpg::ZeroPhaseLowPass filter;
@@ -95,6 +98,7 @@ void write_response(const std::string& path) {
     const double ratio = std::tan(kPi * f / fs) / std::tan(kPi * fc / fs);
     os << f << ',' << measured << ',' << 1.0 / (1.0 + std::pow(ratio, 2 * order)) << '\n';
   }
+  return static_cast<bool>(os.flush());
 }
 
 }  // namespace
@@ -109,7 +113,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return wpg_tool::exit_code(app, e);
   }
-  write_signals(out + "/reward_signals.csv");
-  write_response(out + "/reward_filter_response.csv");
+  if (!write_signals(out + "/reward_signals.csv") ||
+      !write_response(out + "/reward_filter_response.csv")) {
+    std::cerr << "reward_signals: cannot write the CSV files into " << out << '\n';
+    return 1;
+  }
   return 0;
 }

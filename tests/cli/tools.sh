@@ -2,8 +2,8 @@
 # What every wpg executable shows a user: `--version` prints "NAME VERSION (COMMIT)"; `--help`
 # exits 0 with an "Examples:" section and the exit codes (0 done, 1 runtime error, 2 usage error,
 # 3 rig fault), and for wpg-learn, wpg-rig-sim and wpg-snr-curves a default for every option; a
-# bad flag or value exits 2 (never CLI11's own codes), a runtime error 1, and nothing is served or
-# written on a usage error.
+# bad flag or value exits 2 (never CLI11's own codes), a runtime error such as an unwritable
+# output 1, and nothing is served or written on a usage error.
 # Usage: tools.sh "VERSION (COMMIT)" PATH/TO/TOOL...
 set -u
 version="$1"
@@ -107,8 +107,15 @@ for tool in "$@"; do
       expect 2 "$tool" "$dir/a" "$dir/b"
       [ ! -e "$dir/a" ] || fail "a wpg-carriage usage error created its directory"
       ;;
-    mock_plate_figures | mock_plate_optimum | reward_signals | learning_curves)
+    mock_plate_figures | reward_signals | learning_curves)
       expect 2 "$tool" --out  # a missing value
+      : >"$dir/file"
+      expect 1 "$tool" --out "$dir/file/figures"  # a directory inside a file: unwritable
+      ;;
+    mock_plate_optimum)
+      expect 2 "$tool" --out
+      : >"$dir/file"
+      expect 1 "$tool" --out "$dir/file/optimum.csv"
       ;;
   esac
 done
