@@ -27,3 +27,9 @@ target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings wpg_tool)
 # learning_curves: the paper's learning results (Figs. 5-7) on MockPlate (docs/learning.md).
 add_executable(learning_curves learning_curves.cpp)
 target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings wpg_tool)
+
+# Installed with wpg-learn and wpg-rig-sim (examples/CMakeLists.txt).
+if(WPG_INSTALL)
+  install(TARGETS wpg-snr-curves RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  set_property(GLOBAL APPEND PROPERTY WPG_INSTALLED_TOOLS wpg-snr-curves)
+endif()

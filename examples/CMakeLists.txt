@@ -12,3 +12,10 @@ target_link_libraries(wpg-learn PRIVATE wpg::wpg wpg_warnings wpg_tool)
 # wpg-rig-sim: the plate controller emulator behind the rig protocol (docs/protocol.md).
 add_executable(wpg-rig-sim wpg_rig_sim.cpp)
 target_link_libraries(wpg-rig-sim PRIVATE wpg::wpg wpg_warnings wpg_tool)
+
+# The user's tools go into <prefix>/bin with the library (wpg-snr-curves: benchmarks/); the
+# package test runs them from there (WPG_INSTALLED_TOOLS, tests/CMakeLists.txt).
+if(WPG_INSTALL)
+  install(TARGETS wpg-learn wpg-rig-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  set_property(GLOBAL APPEND PROPERTY WPG_INSTALLED_TOOLS wpg-learn wpg-rig-sim)
+endif()

@@ -19,13 +19,19 @@ target_link_libraries(test_files_portable PRIVATE wpg::wpg wpg_warnings GTest::g
 gtest_discover_tests(test_files_portable DISCOVERY_MODE PRE_TEST TEST_PREFIX portable.)
 
 # The package seen from outside: install into a temporary prefix, then configure, build and run a
-# separate consumer project through find_package, add_subdirectory and FetchContent.
+# separate consumer project through find_package, add_subdirectory and FetchContent. The
+# find_package test also runs the installed tools (examples/ and benchmarks/ name them), so it
+# needs them built.
+get_property(installed_tools GLOBAL PROPERTY WPG_INSTALLED_TOOLS)
+string(REPLACE ";" "," installed_tools "${installed_tools}")
 foreach(mode IN ITEMS find_package add_subdirectory fetch_content)
   add_test(NAME package.${mode}
            COMMAND ${CMAKE_COMMAND} -DWPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                    -DWPG_BINARY_DIR=${PROJECT_BINARY_DIR}
                    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package/${mode} -DMODE=${mode}
                    -DGENERATOR=${CMAKE_GENERATOR} -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                   -DTOOLS=${installed_tools} -DBINDIR=${CMAKE_INSTALL_BINDIR}
+                   "-DVERSION_LINE=${PROJECT_VERSION} (${WPG_GIT_COMMIT})"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
   set_tests_properties(package.${mode} PROPERTIES LABELS package TIMEOUT 600)
 endforeach()
