@@ -478,7 +478,19 @@ int main(int argc, char** argv) {
       return learn_on(plate, o);
     }
     // A rig controller (or wpg-rig-sim) behind the rig protocol, docs/protocol.md.
-    wpg::PlateDriver driver = wpg::PlateDriver::open(o.rig);
+    wpg::PlateDriver driver = [&] {
+      try {
+        return wpg::PlateDriver::open(o.rig);
+      } catch (const wpg::IoError& e) {  // no connection or no handshake: say what to try
+        const bool tcp = o.rig.rfind("tcp://", 0) == 0;
+        throw std::runtime_error(
+            std::string(e.what()) + "\n  hint: is the rig controller running" +
+            (tcp ? " and listening there? Without one, `wpg-rig-sim --listen " + o.rig +
+                       "` stands in for a rig."
+                 : " and connected? Without one, `wpg-rig-sim --listen pty` stands in for a rig "
+                   "and prints the serial:PATH to pass as --rig."));
+      }
+    }();
     return learn_on(driver, o);
   } catch (const wpg::InvalidArgument& e) {
     std::fprintf(stderr, "wpg-learn: %s\n", e.what());

@@ -5,7 +5,8 @@
 #    ends with the fault row and agrees with the uninterrupted run before it, and --resume on a
 #    healthy rig completes the run without touching the rows already written;
 #  - a rig that stops answering ends the run with exit code 3 and a timeout message;
-#  - a rig that is not there is exit code 1, a message naming the address, and no files.
+#  - a rig that is not there is exit code 1, a message naming the address and a hint to try
+#    wpg-rig-sim there, and no files.
 # Usage: wpg_learn_rig.sh PATH/TO/wpg-learn PATH/TO/wpg-rig-sim
 set -u
 learn="$1"
@@ -106,11 +107,17 @@ start_sim --stall-after 300 && {
 }
 stop_sim
 
-# 4. Nobody listening: exit 1, the address in the message, nothing written.
+# 4. Nobody listening: exit 1, the address and the wpg-rig-sim hint in the message, nothing written.
 run_learn absent --rig tcp://127.0.0.1:1
 [ "$code" -eq 1 ] || fail "an absent rig exited with $code, expected 1"
 grep -qF "tcp://127.0.0.1:1" "$dir/absent.out" || fail "the message does not name the address"
+grep -qF "wpg-rig-sim --listen tcp://127.0.0.1:1" "$dir/absent.out" ||
+  fail "the message does not say that wpg-rig-sim stands in for a rig: $(cat "$dir/absent.out")"
 [ ! -e "$dir/absent.csv" ] || fail "an absent rig left a log behind"
+run_learn absent_serial --rig "serial:$dir/no-such-tty"
+[ "$code" -eq 1 ] || fail "an absent serial rig exited with $code, expected 1"
+grep -qF "wpg-rig-sim --listen pty" "$dir/absent_serial.out" ||
+  fail "the serial message does not suggest wpg-rig-sim --listen pty: $(cat "$dir/absent_serial.out")"
 
 if [ "$failures" -eq 0 ]; then echo "wpg-learn --rig tcp: all checks passed"; fi
 exit $((failures > 0))
