@@ -12,6 +12,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -44,9 +45,14 @@ std::vector<double> spin_down(wpg::Medium medium, double& dt_s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the MockPlate analogues of paper Figs. 2 and 8 as CSV"};
+  wpg_tool::describe(app, "mock_plate_figures", {"mock_plate_figures --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
 
   // Fig. 2: spin-down, no heaving.
   double dt = 0.0;
@@ -57,6 +63,11 @@ int main(int argc, char** argv) {
     csv << "time_s,water_rad_s,air_rad_s\n";
     for (std::size_t i = 0; i < water.size(); ++i)
       csv << (static_cast<double>(i) + 0.5) * dt << ',' << water[i] << ',' << air[i] << '\n';
+    if (!csv.flush()) {
+      std::fprintf(stderr, "mock_plate_figures: cannot write %s/mock_plate_spin_down.csv\n",
+                   out.c_str());
+      return 1;
+    }
   }
 
   // Fig. 8: steady forward speed of sine strokes of the default amplitude.
@@ -98,6 +109,11 @@ int main(int argc, char** argv) {
     csv << 1.0 / period << ',' << period << ',' << mean << ',' << mean * lever << ',' << sd * lever
         << '\n';
     std::printf(" %12.4f  %17.4f\n", 1.0 / period, mean * lever);
+  }
+  if (!csv.flush()) {
+    std::fprintf(stderr, "mock_plate_figures: cannot write %s/mock_plate_speed_frequency.csv\n",
+                 out.c_str());
+    return 1;
   }
   std::printf("wrote %s/mock_plate_spin_down.csv and %s/mock_plate_speed_frequency.csv\n",
               out.c_str(), out.c_str());

@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -141,12 +142,22 @@ void print_one_flap_statistics(const wpg::SymmetricStroke& stroke, const char* n
 
 int main(int argc, char** argv) {
   CLI::App app{"Nelder-Mead search for the MockPlate's most efficient SymmetricStroke"};
+  wpg_tool::describe(app, "mock_plate_optimum",
+                     {"mock_plate_optimum --out docs/figures/mock_plate_optimum.csv"});
   std::string out = "docs/figures/mock_plate_optimum.csv";
   app.add_option("--out", out, "CSV to write")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
 
   const wpg::SymmetricStroke stroke;
   std::ofstream csv(out);
+  if (!csv) {
+    std::fprintf(stderr, "mock_plate_optimum: cannot open %s for writing\n", out.c_str());
+    return 1;
+  }
   csv.precision(6);
   csv << "name,w1,w2,w3,w4,w5,reward,energy_j,angular_speed_rad_s,max_tracking_error_m\n";
   const auto write = [&](const char* name, Parameters w) {
@@ -181,6 +192,11 @@ int main(int argc, char** argv) {
     }
   }
   write("optimum", best);
+  csv.close();
+  if (!csv) {
+    std::fprintf(stderr, "mock_plate_optimum: cannot write %s\n", out.c_str());
+    return 1;
+  }
   std::printf("wrote %s\n", out.c_str());
   for (const auto& [name, w] : presets)
     print_one_flap_statistics(stroke, name, w);

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 
@@ -21,7 +22,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-void write_signals(const std::string& path) {
+/// Returns false if `path` could not be written.
+bool write_signals(const std::string& path) {
   const double amplitude = 0.05;
   const double damping = 5.0;
   const double static_force = 5.0;
@@ -65,9 +67,11 @@ void write_signals(const std::string& path) {
   const double truth = damping * amplitude * amplitude * w * w / 2.0;
   std::cout << "one flap: E = " << b.energy_j << " J (closed form " << truth
             << " J), tare = " << b.tare_force_n << " N, reward = " << b.reward() << '\n';
+  return static_cast<bool>(os.flush());
 }
 
-void write_response(const std::string& path) {
+/// Returns false if `path` could not be written.
+bool write_response(const std::string& path) {
   const double fs = 1000.0;
   const wpg::Index n = 4000;
   wpg::ZeroPhaseLowPass filter;
@@ -94,16 +98,25 @@ void write_response(const std::string& path) {
     const double ratio = std::tan(kPi * f / fs) / std::tan(kPi * fc / fs);
     os << f << ',' << measured << ',' << 1.0 / (1.0 + std::pow(ratio, 2 * order)) << '\n';
   }
+  return static_cast<bool>(os.flush());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the CSV behind docs/figures/reward_signals.png"};
+  wpg_tool::describe(app, "reward_signals", {"reward_signals --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  write_signals(out + "/reward_signals.csv");
-  write_response(out + "/reward_filter_response.csv");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
+  if (!write_signals(out + "/reward_signals.csv") ||
+      !write_response(out + "/reward_filter_response.csv")) {
+    std::cerr << "reward_signals: cannot write the CSV files into " << out << '\n';
+    return 1;
+  }
   return 0;
 }

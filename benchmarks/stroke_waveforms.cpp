@@ -22,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {
@@ -100,6 +101,10 @@ Parameters preset(const std::string& name) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Write the waveforms of wpg::SymmetricStroke as CSV (docs/guide.md, README)"};
+  wpg_tool::describe(
+      app, "stroke_waveforms",
+      {"stroke_waveforms --out docs/figures",
+       "stroke_waveforms --log out/demo/log.csv --trials 0,25,400 --csv strokes.csv"});
   std::string out;
   std::vector<double> example{0.45, 0.9, 1.0, 0.7, 0.25};
   std::string log, csv, init = "square";
@@ -118,7 +123,11 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "with --log: the CSV file to write");
   app.add_option("--amplitude", params.amplitude_m, "peak heave A [m]")->capture_default_str();
   app.add_option("--period", params.period_s, "flap period T [s]")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return wpg_tool::exit_code(app, e);
+  }
   if (out.empty() == log.empty() || log.empty() != csv.empty() || log.empty() != trials.empty()) {
     std::cerr << "stroke_waveforms: give either --out DIR or --log LOG --trials LIST --csv FILE\n";
     return 2;
