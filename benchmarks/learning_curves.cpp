@@ -21,6 +21,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -196,9 +197,12 @@ void fig5(const Options& o) {
                                   .periods_per_trial = o.periods_per_trial,
                                   .settling_periods = o.settling_periods};
   std::vector<Run> shell, gaussian;
+  Progress progress("learning_curves: Fig. 5 runs", 2 * o.seeds);
   for (std::uint64_t s = 1; s <= o.seeds; ++s) {
     shell.push_back(learn(preset.shell_optimizer(w0), s, params, o.truth_every));
+    progress.advance();
     gaussian.push_back(learn(preset.gaussian_optimizer(w0), s, params, o.truth_every));
+    progress.advance();
     std::fprintf(stderr, "fig5: seed %llu/%llu done\n", static_cast<unsigned long long>(s),
                  static_cast<unsigned long long>(o.seeds));
   }
@@ -222,8 +226,11 @@ void fig6_fig7(const Options& o, bool want6, bool want7) {
   const wpg::LearnerParams params{.trials = o.trials_fig6};
   std::vector<Run> runs;
   const std::uint64_t n = want6 ? o.seeds : 1;
-  for (std::uint64_t s = 1; s <= n; ++s)
+  Progress progress("learning_curves: Fig. 6 runs", n);
+  for (std::uint64_t s = 1; s <= n; ++s) {
     runs.push_back(learn(o.preset.shell_optimizer(w0), s, params, o.truth_every));
+    progress.advance();
+  }
   if (want6) {
     auto curves = open_csv(fs::path(o.out) / "learning_fig6.csv",
                            "mode,trial,measured_mean,measured_sd,true_mean,true_sd,runs");

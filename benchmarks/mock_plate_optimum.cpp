@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -180,10 +181,12 @@ int main(int argc, char** argv) {
     write(name, w);
   Parameters best = presets[0].second;
   double best_reward = -1.0;
+  Progress progress("mock_plate_optimum: Nelder-Mead searches", presets.size());
   for (const auto& [name, w] : presets) {
     int evaluations = 0;
     const Parameters found = nelder_mead(stroke, w / w.maxCoeff(), 0.15, 1e-10, evaluations);
     const double reward = evaluate(stroke, found).reward;
+    progress.advance();
     std::printf("Nelder-Mead from %-8s: reward %.6f after %d evaluations\n", name, reward,
                 evaluations);
     if (reward > best_reward) {

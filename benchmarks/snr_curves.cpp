@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -126,6 +127,8 @@ int main(int argc, char** argv) {
     out << "sampler,dim,noise_var,magnitude,snr_mc,snr_mc_low,snr_mc_high,snr_analytic\n";
 
     std::uint64_t point_index = 0;
+    Progress progress("wpg-snr-curves: points",
+                      samplers.size() * noise_vars.size() * static_cast<std::uint64_t>(steps));
     for (const std::string& sampler : samplers) {
       for (double noise_var : noise_vars) {
         const wpg::snr::QuadraticModel model{.dim = n,
@@ -165,6 +168,7 @@ int main(int argc, char** argv) {
             out << line;
           }
           out << '\n';
+          progress.advance();
         }
       }
     }
