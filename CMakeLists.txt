@@ -37,6 +37,7 @@ endif()
 if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   # wpg_tool: what every wpg executable shares, the generated header <wpg_tool.hpp> (its --version
   # line: PROJECT_VERSION and the commit configured from, and the exit-code contract) and CLI11.
+  # The commit lives in one generated source, so a new commit recompiles that file alone.
   find_package(CLI11 CONFIG REQUIRED)
   set(WPG_GIT_COMMIT "unknown")
   find_package(Git QUIET)
@@ -50,9 +51,10 @@ if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
     endif()
   endif()
   configure_file(cmake/wpg_tool.hpp.in ${PROJECT_BINARY_DIR}/generated/wpg_tool.hpp @ONLY)
-  add_library(wpg_tool INTERFACE)
-  target_include_directories(wpg_tool INTERFACE ${PROJECT_BINARY_DIR}/generated)
-  target_link_libraries(wpg_tool INTERFACE CLI11::CLI11)
+  configure_file(cmake/wpg_version.cpp.in ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp @ONLY)
+  add_library(wpg_tool STATIC ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp)
+  target_include_directories(wpg_tool PUBLIC ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(wpg_tool PUBLIC CLI11::CLI11)
 endif()
 
 if(WPG_BUILD_BENCHMARKS)
