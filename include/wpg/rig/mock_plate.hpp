@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <istream>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <ostream>
@@ -56,6 +57,7 @@ class MockPlate {
     m_held_z_m = 0.0;
     m_truth = {};
     m_step_count = 0;
+    m_run.reset();
     // Start the turbulence in its stationary distribution.
     const auto xi = detail::standard_normal_pair(m_rng);
     m_xi_thrust = xi[0];
@@ -85,6 +87,7 @@ class MockPlate {
   /// the plate unchanged.
   void load(std::istream& is) {
     MockPlate next = *this;
+    next.m_run.reset();
     if (detail::read_count_field(is, "wpg.mock_plate") != 1)
       throw FormatError("state: unsupported wpg.mock_plate version");
     next.m_state.time_s = detail::read_scalar(is, "time_s");
@@ -125,26 +128,56 @@ class MockPlate {
 
   /// Plays `setpoints` (one period at the sample rate) for request.settling_periods, then records
   /// request.periods periods into `record`. Throws InvalidArgument (see check_trajectory()) before
-  /// anything moves. A fault stops the plate and leaves `record` unspecified.
+  /// anything moves. A fault stops the plate and leaves `record` unspecified. The same as
+  /// begin_run() and advance_run() to the last sample.
   RigStatus run(std::span<const double> setpoints, const RunRequest& request,
                 StrokeRecord& record) {
+    begin_run(setpoints, request, record);
+    return advance_run(std::numeric_limits<std::size_t>::max());
+  }
+
+  /// Begins the run that run() plays, without playing any of it: checks the request as run() does
+  /// (throws InvalidArgument before anything moves), sizes `record` and draws the run's injected
+  /// fault. advance_run() then plays it piecewise, as a controller that streams its samples
+  /// while it plays (RigEmulator) does. `setpoints` and `record` must outlive the run.
+  void begin_run(std::span<const double> setpoints, const RunRequest& request,
+                 StrokeRecord& record) {
     check_trajectory(m_info, setpoints, request, m_held_z_m);
-    const std::size_t n = setpoints.size();
     record.prepare(m_info.sample_rate_hz, request.period_s, request.periods);
-
-    const std::size_t total =
-        n * static_cast<std::size_t>(request.settling_periods + request.periods);
-    const std::size_t first_recorded = n * static_cast<std::size_t>(request.settling_periods);
+    Run run{.setpoints = setpoints,
+            .record = &record,
+            .period_s = request.period_s,
+            .periods = request.periods};
+    run.total =
+        setpoints.size() * static_cast<std::size_t>(request.settling_periods + request.periods);
+    run.first_recorded = setpoints.size() * static_cast<std::size_t>(request.settling_periods);
     // An injected fault strikes at a uniformly drawn sample of the run.
-    std::size_t fault_at = total;
+    run.fault_at = run.total;
     if (m_params.fault_probability > 0.0 && detail::uniform01(m_rng) < m_params.fault_probability)
-      fault_at = static_cast<std::size_t>(detail::uniform01(m_rng) * static_cast<double>(total));
+      run.fault_at =
+          static_cast<std::size_t>(detail::uniform01(m_rng) * static_cast<double>(run.total));
+    m_run = run;
+  }
 
-    double energy = 0.0;
-    double x_start = 0.0;
-    double max_error = 0.0;
-    for (std::size_t i = 0; i < total; ++i) {
-      if (i == fault_at) {
+  /// True from begin_run() to the end of that run: its last sample, a fault, or stop().
+  bool running() const noexcept { return m_run.has_value(); }
+
+  /// Plays the next `steps` samples (settling ones first) of the run begun by begin_run(), at most
+  /// to its end, and returns its fault if one struck (the plate then stops and parks, as run()
+  /// does). After its last sample the run is over, and truth() describes it. Does nothing unless
+  /// running().
+  RigStatus advance_run(std::size_t steps) {
+    if (!m_run)
+      return {};
+    Run& run = *m_run;
+    const std::span<const double> setpoints = run.setpoints;
+    StrokeRecord& record = *run.record;
+    const std::size_t n = setpoints.size();
+    const std::size_t end = run.next + std::min(steps, run.total - run.next);
+    double energy = run.energy;
+    double max_error = run.max_error;
+    for (std::size_t i = run.next; i < end; ++i) {
+      if (i == run.fault_at) {
         return fault_and_stop({RigFaultCode::timeout, true,
                                "MockPlate: injected fault (fault_probability = " +
                                    detail::to_text(m_params.fault_probability) + ")"});
@@ -157,14 +190,14 @@ class MockPlate {
                                "MockPlate: |z_command - z| = " + detail::to_text(error) +
                                    " m exceeds max_tracking_error_m"});
       }
-      if (i == first_recorded) {
+      if (i == run.first_recorded) {
         record.start_time_s = m_state.time_s;
-        x_start = m_state.angle_rad;
+        run.x_start = m_state.angle_rad;
       }
-      const bool recording = i >= first_recorded;
+      const bool recording = i >= run.first_recorded;
       const double force = step(command, next_command, recording ? &energy : nullptr);
       if (recording) {
-        const Index j = static_cast<Index>(i - first_recorded);
+        const Index j = static_cast<Index>(i - run.first_recorded);
         record.z_command_m(j) = command;
         record.z_measured_m(j) = m_sensed_z_m;
         record.x_rad(j) = m_sensed_x_rad;
@@ -172,23 +205,22 @@ class MockPlate {
         max_error = std::max(max_error, error);
       }
     }
-    m_held_z_m = setpoints[0];
-
-    const double distance = m_state.angle_rad - x_start;
-    m_truth.energy_j = energy;
-    m_truth.distance_rad = distance;
-    m_truth.mean_angular_speed_rad_s = distance / (request.period_s * request.periods);
-    m_truth.max_tracking_error_m = max_error;
-    const double weight = m_plate_mass_kg * kStandardGravity;
-    const double travel = m_info.lever_radius_m * distance;
-    m_truth.cost_of_transport = wpg::cost_of_transport(energy, weight, travel);
-    m_truth.reward = energy > 0.0 ? transport_reward(energy, weight, travel) : 0.0;
+    run.next = end;
+    run.energy = energy;
+    run.max_error = max_error;
+    if (run.next == run.total)
+      finish_run();
     return {};
   }
 
   /// Parks the heave at z = 0 with a half-cosine ramp of kParkTime_s (the rotation coasts on) and
-  /// holds it there. Never fails on the mock.
+  /// holds it there; a run in progress (running()) ends where the heave is. Never fails on the
+  /// mock.
   RigStatus stop() {
+    if (m_run) {
+      m_run.reset();
+      m_held_z_m = m_state.z_m;  // the actuator stops where it is, then parks
+    }
     const double z0 = m_held_z_m;
     const auto steps =
         static_cast<std::size_t>(std::max(1L, std::lround(kParkTime_s * m_info.sample_rate_hz)));
@@ -330,11 +362,39 @@ class MockPlate {
     return force + m_params.force_offset_n + m_params.force_noise_n * noise;
   }
 
+  /// Ends the run in progress with `fault`: the plate stops and parks.
   RigStatus fault_and_stop(RigFault fault) {
-    m_held_z_m = m_state.z_m;  // the actuator stops where it is, then parks
     (void)stop();
     return fault;
   }
+
+  /// The end of a run after its last sample: the heave is held at the trajectory's start, and
+  /// truth() describes the run.
+  void finish_run() {
+    const Run& run = *m_run;
+    m_held_z_m = run.setpoints[0];
+    const double distance = m_state.angle_rad - run.x_start;
+    m_truth.energy_j = run.energy;
+    m_truth.distance_rad = distance;
+    m_truth.mean_angular_speed_rad_s = distance / (run.period_s * run.periods);
+    m_truth.max_tracking_error_m = run.max_error;
+    const double weight = m_plate_mass_kg * kStandardGravity;
+    const double travel = m_info.lever_radius_m * distance;
+    m_truth.cost_of_transport = wpg::cost_of_transport(run.energy, weight, travel);
+    m_truth.reward = run.energy > 0.0 ? transport_reward(run.energy, weight, travel) : 0.0;
+    m_run.reset();
+  }
+
+  /// A run from begin_run() to its end: where it is, and what finish_run() needs.
+  struct Run {
+    std::span<const double> setpoints;
+    StrokeRecord* record = nullptr;
+    double period_s = 0.0;
+    int periods = 0;
+    std::size_t total = 0, first_recorded = 0, fault_at = 0;
+    std::size_t next = 0;  ///< the next sample to play
+    double energy = 0.0, x_start = 0.0, max_error = 0.0;
+  };
 
   MockPlateParams m_params;
   RigInfo m_info{};
@@ -348,6 +408,7 @@ class MockPlate {
   double m_xi_drag = 0.0;
   double m_spare_noise = 0.0;
   std::uint64_t m_step_count = 0;
+  std::optional<Run> m_run;
   // Derived constants (docs/mock-plate.md, "Equations").
   double m_plate_mass_kg = 0.0;
   double m_heave_mass_kg = 0.0;
