@@ -1,7 +1,10 @@
 // wpg-rig-sim: a plate controller emulator. It serves the rig protocol (docs/protocol.md) over
 // TCP or a pseudo-terminal with a MockPlate behind it, optionally injecting faults, so that
-// `wpg-learn --rig tcp://...` or `--rig serial:...` can be exercised without hardware. A bad flag
-// or --listen address is exit code 2, a listener that cannot start 1 (wpg_tool.hpp).
+// `wpg-learn --rig tcp://...` or `--rig serial:...` can be exercised without hardware. It serves
+// one client at a time (another is told "busy"), drops a client idle for --idle-timeout-ms, obeys
+// SIGINT and SIGTERM within a second whatever the client does, and warns when it listens beyond
+// loopback. A bad flag or --listen address is exit code 2, a listener that cannot start 1
+// (wpg_tool.hpp).
 #include <atomic>
 #include <csignal>
 #include <cstdint>
@@ -68,6 +71,10 @@ int main(int argc, char** argv) {
                  "probability that a sample batch holds a NaN or out-of-range sample")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  app.add_option("--idle-timeout-ms", p.idle_timeout_ms,
+                 "disconnect a TCP client that sends nothing for this long [ms]")
+      ->check(CLI::Range(1, 86400000))
+      ->capture_default_str();
   wpg::RigAddress address;  // of --listen tcp://HOST:PORT
   try {
     app.parse(argc, argv);
@@ -108,6 +115,12 @@ int main(int argc, char** argv) {
     wpg::TcpListener listener(address.port, address.host_or_path);
     std::printf("wpg-rig-sim: serving on %s\n", listener.address().c_str());
     std::fflush(stdout);
+    if (!listener.loopback())
+      std::fprintf(stderr,
+                   "wpg-rig-sim: warning: %s is reachable from other machines, and the rig "
+                   "protocol has no authentication: anyone there can drive the rig; listen on "
+                   "tcp://127.0.0.1:PORT unless that is meant\n",
+                   listener.address().c_str());
     emulator.serve(listener, g_stop);
     return 0;
   } catch (const std::exception& e) {

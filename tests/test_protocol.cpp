@@ -129,6 +129,7 @@ std::vector<p::Message> examples() {
           p::EmergencyStop{},
           p::ClearFault{},
           p::Heartbeat{},
+          p::Resend{.run_seq = 41, .first_index = 90, .count = 30},
           hello_reply,
           p::Ack{.command_seq = 0xFFFFFFFF, .snapshot = {p::RigState::idle, 0, false, 0.03}},
           nack,
@@ -186,7 +187,7 @@ TEST(Frame, PayloadSizesAreThoseOfTheSpecification) {
   // docs/protocol.md, section 3. Encoder and decoder share one field list per message, so a
   // round trip cannot see a layout change: these sizes and the bytes below pin it.
   const std::size_t sizes[] = {
-      8, 16, 5 + 8 * p::kMaxChunkSamples, 8, 0, 0, 0, 0, 89, 15, 17 + 51, 28 + 1, 9 + 32 * 10};
+      8, 16, 5 + 8 * p::kMaxChunkSamples, 8, 0, 0, 0, 0, 12, 89, 15, 17 + 51, 28 + 1, 9 + 32 * 10};
   const std::vector<p::Message> all = examples();
   ASSERT_EQ(all.size(), std::size(sizes));
   for (std::size_t i = 0; i < all.size(); ++i)
@@ -242,6 +243,14 @@ TEST(Frame, PayloadsFollowTheSpecificationFieldByField) {
   for (const double v : {0.25, -0.25, 1.5, -3.0})
     append_le(want, std::bit_cast<std::uint64_t>(v), 8);
   EXPECT_EQ(payload_of(batch), want);
+
+  want.clear();  // Resend: run_seq, first_index, count, u32 each
+  append_le(want, 0x01020304, 4);
+  append_le(want, 60, 4);
+  append_le(want, 90, 4);
+  EXPECT_EQ(payload_of(p::Resend{.run_seq = 0x01020304, .first_index = 60, .count = 90}), want);
+  EXPECT_EQ(int(p::type_of(p::Resend{})), 0x09);
+  EXPECT_FALSE(p::is_command(p::Type::resend));  // never acknowledged: the batches answer it
 }
 
 TEST(Frame, EverySingleBitFlipIsDetected) {

@@ -2,13 +2,17 @@
 // talking to a RigEmulator (the engine of wpg-rig-sim) over TCP and over a pseudo-terminal; then
 // one test per fault scenario, and the equivalence of learning through the driver with learning
 // on the in-process MockPlate.
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -262,48 +266,138 @@ std::vector<Outcome> run_trials(PlateDriver& driver, int runs, wpg::StrokeRecord
 /// The longest a failing run may take: every command's retries, then a silence timeout.
 constexpr double kBound_s = 1.5;
 
-TEST(PlateDriverFaults, CorruptFramesAreDetectedAndEachRunEndsTypedInTime) {
-  TcpEmulator emu(faulty({.corrupt_rate = 0.05}));
-  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
-  wpg::StrokeRecord record;
-  int ok = 0;
-  for (const auto& o : run_trials(driver, 12, record)) {
-    EXPECT_LT(o.seconds, kBound_s);
-    if (o.status.ok()) {
-      ++ok;
-      EXPECT_NO_THROW(record.validate());
-    } else {
-      EXPECT_TRUE(o.status.fault().recoverable) << o.status.fault().detail;
-    }
+/// Runs `runs` one-period trials of 0.2 s through `driver`, which must each succeed with the
+/// record of the same trial on the in-process plate: a link that loses or corrupts frames costs
+/// time, never a trial.
+void expect_every_trial_as_the_mock(PlateDriver& driver, int runs) {
+  wpg::MockPlate reference({.seed = kSeed});
+  wpg::StrokeRecord record, expected;
+  const auto z = sine(driver.info(), 0.02, 0.2);
+  for (int i = 0; i < runs; ++i) {
+    const wpg::RigStatus status = driver.run(z, {.period_s = 0.2}, record);
+    ASSERT_TRUE(status.ok()) << "trial " << i << ": " << status.fault().detail;
+    ASSERT_TRUE(reference.run(z, {.period_s = 0.2}, expected).ok());
+    expect_same_record(record, expected);
   }
-  EXPECT_GT(ok, 0);
-  EXPECT_GT(driver.stats().bad_frames, 0u);
 }
 
-TEST(PlateDriverFaults, DroppedFramesAreRetriedWithoutActingTwice) {
+TEST(PlateDriverFaults, CorruptFramesAreDetectedAndRecovered) {
+  TcpEmulator emu(faulty({.corrupt_rate = 0.05}));
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  expect_every_trial_as_the_mock(driver, 12);
+  EXPECT_GT(driver.stats().bad_frames, 0u);
+  EXPECT_EQ(driver.stats().lost_samples, 0u);
+}
+
+TEST(PlateDriverFaults, DroppedFramesAreRecoveredWithoutActingTwice) {
   TcpEmulator emu(faulty({.drop_rate = 0.05}));
   PlateDriver driver = PlateDriver::open(emu.address(), kFast);
-  wpg::StrokeRecord record;
-  int played = 0;
-  bool ambiguous = false;
-  for (const auto& o : run_trials(driver, 12, record)) {
-    EXPECT_LT(o.seconds, kBound_s);
-    if (o.status.ok() || o.status.fault().detail.find("samples lost") != std::string::npos)
-      ++played;  // the rig played the trial (lost samples are telemetry: never resent)
-    else
-      ambiguous = true;
-    if (!o.status.ok()) {
-      EXPECT_TRUE(o.status.fault().recoverable) << o.status.fault().detail;
-    }
-  }
-  EXPECT_GT(driver.stats().retries + driver.stats().lost_frames, 0u);
+  expect_every_trial_as_the_mock(driver, 12);
+  EXPECT_GT(driver.stats().retries + driver.stats().requested_samples, 0u);
   emu.halt();
   // Each trial plays 0.2 s on the plate's clock: a repeated start would have played it twice.
-  const double played_s = emu.plate().state().time_s;
-  if (ambiguous)
-    EXPECT_GE(played_s, 0.2 * played - 1e-9);
-  else
-    EXPECT_NEAR(played_s, 0.2 * played, 1e-9);
+  EXPECT_NEAR(emu.plate().state().time_s, 12 * 0.2, 1e-9);
+}
+
+/// A TCP proxy on its own thread between one driver and a rig at `rig_address`, which passes the
+/// host's frames on and drops each rig frame for which `drop(frame, start_seq)` is true, where
+/// start_seq is the sequence number of the host's last Start (the id of its run).
+class LinkLossProxy {
+ public:
+  using Rule = std::function<bool(const wpg::protocol::Frame&, std::uint32_t start_seq)>;
+  LinkLossProxy(std::string rig_address, Rule drop)
+      : m_rig_address(std::move(rig_address)),
+        m_drop(std::move(drop)),
+        m_thread([this] { pump(); }) {}
+  ~LinkLossProxy() {
+    m_stop = true;
+    m_thread.join();
+  }
+  std::string address() const { return m_listener.address(); }
+  int dropped() const { return m_dropped; }
+
+ private:
+  void pump() {
+    wpg::RigLink host(m_listener.accept(Clock::now() + std::chrono::seconds(5)));
+    wpg::RigLink rig(wpg::open_transport(m_rig_address, std::chrono::seconds(1)));
+    wpg::protocol::Frame f;
+    std::uint32_t start_seq = 0;
+    while (!m_stop) {
+      const auto soon = Clock::now() + std::chrono::milliseconds(1);
+      wpg::IoStatus s = host.receive(f, soon);
+      if (s == wpg::IoStatus::closed)
+        return;
+      if (s == wpg::IoStatus::ok) {
+        if (std::holds_alternative<wpg::protocol::Start>(f.message))
+          start_seq = f.seq;
+        rig.send(f.message, f.seq, Clock::now() + std::chrono::seconds(1));
+      }
+      s = rig.receive(f, soon);
+      if (s == wpg::IoStatus::closed)
+        return;
+      if (s != wpg::IoStatus::ok)
+        continue;
+      if (m_drop(f, start_seq))
+        ++m_dropped;
+      else
+        host.send(f.message, f.seq, Clock::now() + std::chrono::seconds(1));
+    }
+  }
+
+  wpg::TcpListener m_listener;
+  std::string m_rig_address;
+  Rule m_drop;
+  std::atomic<int> m_dropped{0};
+  std::atomic<bool> m_stop{false};
+  std::thread m_thread;
+};
+
+TEST(PlateDriverFaults, ALostStartAckKeepsTheBatchesThatCameMeanwhile) {
+  TcpEmulator emu;
+  LinkLossProxy proxy(
+      emu.address(), [once = true](const wpg::protocol::Frame& f, std::uint32_t start_seq) mutable {
+        const auto* ack = std::get_if<wpg::protocol::Ack>(&f.message);
+        const bool drop = once && ack != nullptr && start_seq != 0 && ack->command_seq == start_seq;
+        once = once && !drop;
+        return drop;
+      });
+  PlateDriver driver = PlateDriver::open(proxy.address(), kFast);
+  expect_every_trial_as_the_mock(driver, 2);
+  EXPECT_EQ(proxy.dropped(), 1);
+  EXPECT_EQ(driver.stats().lost_samples, 0u);
+}
+
+TEST(PlateDriverFaults, ALostBatchIsAskedForAgainByItsSampleIndex) {
+  TcpEmulator emu;
+  int drops = 2;  // the batch, and its first re-send
+  LinkLossProxy proxy(emu.address(), [&drops](const wpg::protocol::Frame& f, std::uint32_t) {
+    const auto* batch = std::get_if<wpg::protocol::SampleBatch>(&f.message);
+    return batch != nullptr && batch->first_index == 60 && drops-- > 0;
+  });
+  PlateDriver driver = PlateDriver::open(proxy.address(), kFast);
+  expect_every_trial_as_the_mock(driver, 2);
+  EXPECT_EQ(proxy.dropped(), 2);
+  EXPECT_EQ(driver.stats().requested_samples, 60u);  // samples 60 to 89, twice
+  EXPECT_EQ(driver.stats().lost_samples, 0u);
+}
+
+TEST(PlateDriverFaults, SamplesThatNeverComeAreACommunicationFaultAfterTheRetries) {
+  TcpEmulator emu;
+  LinkLossProxy proxy(emu.address(), [](const wpg::protocol::Frame& f, std::uint32_t) {
+    const auto* batch = std::get_if<wpg::protocol::SampleBatch>(&f.message);
+    return batch != nullptr && batch->first_index <= 100 && batch->first_index + batch->count > 100;
+  });
+  PlateDriver driver = PlateDriver::open(proxy.address(), kFast);
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  ASSERT_FALSE(o.status.ok());
+  EXPECT_EQ(o.status.fault().code, RigFaultCode::communication);
+  EXPECT_TRUE(o.status.fault().recoverable);
+  EXPECT_NE(o.status.fault().detail.find("30 of 200 samples lost on the link (5 rounds of Resend"),
+            std::string::npos)
+      << o.status.fault().detail;
+  EXPECT_LT(o.seconds, kBound_s);
+  EXPECT_EQ(proxy.dropped(), 1 + kFast.retries + 1);
 }
 
 TEST(PlateDriverFaults, DuplicatedFramesAreDroppedAndRecordsStayExact) {
@@ -435,18 +529,16 @@ TEST(PlateDriver, ARunAllocatesNothingOnTheHostOnceTheRecordHasItsSize) {
   EXPECT_EQ(allocations, 0);
 }
 
-TEST(PlateDriver, ALongRunIsNotAWatchdogFaultWhileTheRigSimulatesIt) {
-  // The emulator simulates a whole run before it streams it: 60 periods of 10 s take far longer
-  // than the 40 ms watchdog, and meanwhile it reads none of the host's heartbeats. That time is
-  // the rig's, not the host's silence. (Settling periods: simulated, not streamed.)
+TEST(PlateDriver, ALongRunIsAcknowledgedBeforeItIsPlayedAndFeedsTheWatchdog) {
+  // 1.5 M samples (150 periods of 10 s, 149 of them settling: played, not streamed) take the
+  // emulator far longer to play than the driver waits for the Ack of its Start (5 attempts of
+  // 20 ms) or the rig's watchdog (40 ms). The rig acks before it plays, and reads the host's
+  // heartbeats while it plays.
   TcpEmulator emu;
-  wpg::PlateDriverParams params = kFast;
-  params.reply_timeout_ms = 1000;  // the Ack of the Start comes once the simulation is done
-  params.retries = 1;
-  PlateDriver driver = PlateDriver::open(emu.address(), params);
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
   wpg::MockPlate reference({.seed = kSeed});
   const auto z = sine(driver.info(), 0.02, 10.0);
-  const wpg::RunRequest request{.period_s = 10.0, .periods = 1, .settling_periods = 59};
+  const wpg::RunRequest request{.period_s = 10.0, .periods = 1, .settling_periods = 149};
   wpg::StrokeRecord record, expected;
   const wpg::RigStatus status = driver.run(z, request, record);
   ASSERT_TRUE(status.ok()) << status.fault().detail;
@@ -510,6 +602,13 @@ class RawClient {
   /// Sends `m` again with the last sequence number, as a retry does.
   void resend(const wpg::protocol::Message& m) {
     m_link.send(m, m_seq, Clock::now() + std::chrono::seconds(1));
+  }
+  /// The next message from the rig.
+  wpg::protocol::Message next() {
+    wpg::protocol::Frame f;
+    if (m_link.receive(f, Clock::now() + std::chrono::seconds(1)) != wpg::IoStatus::ok)
+      ADD_FAILURE() << "no message from the rig";
+    return f.message;
   }
   template <class M>
   M wait_for(std::chrono::milliseconds timeout = std::chrono::milliseconds(1000)) {
@@ -590,6 +689,103 @@ TEST(RigEmulator, RepeatedCommandIsAnsweredAgainNotExecutedAgain) {
   EXPECT_NEAR(emu.plate().state().time_s, 0.2, 1e-12);
 }
 
+TEST(RigEmulator, ResendSendsTheAskedSamplesOfTheRunAgain) {
+  TcpEmulator emu;
+  RawClient client(emu.address());
+  const auto z = sine(client.info, 0.02, 0.2);
+  client.upload(z, wpg::protocol::crc32_of(z));
+  const std::uint32_t run = client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 1});
+  std::vector<wpg::protocol::Sample> streamed(z.size());
+  for (bool ended = false; !ended;) {  // the stream, until the run's final Status
+    const auto m = client.next();
+    if (const auto* b = std::get_if<wpg::protocol::SampleBatch>(&m))
+      std::copy_n(b->samples.begin(), b->count,
+                  streamed.begin() + static_cast<std::ptrdiff_t>(b->first_index));
+    if (const auto* s = std::get_if<wpg::protocol::Status>(&m))
+      ended = s->run_seq == run && s->snapshot.state == wpg::protocol::RigState::idle;
+  }
+  // Another run's samples are not sent (the rig answers frames in order: the first batch after
+  // both requests answers the second), and a request past the record is cut to it.
+  client.send(wpg::protocol::Resend{.run_seq = run + 1, .first_index = 0, .count = 10});
+  client.send(wpg::protocol::Resend{.run_seq = run, .first_index = 45, .count = 1000});
+  for (std::uint32_t next = 45; next < z.size();) {
+    const auto b = client.wait_for<wpg::protocol::SampleBatch>();
+    ASSERT_EQ(b.run_seq, run);
+    ASSERT_EQ(b.first_index, next);
+    for (std::size_t k = 0; k < b.count; ++k) {
+      EXPECT_EQ(b.samples[k].force_n, streamed[next + k].force_n);
+      EXPECT_EQ(b.samples[k].z_measured_m, streamed[next + k].z_measured_m);
+    }
+    next += b.count;
+  }
+}
+
+TEST(RigEmulator, ASecondClientIsToldBusyAndHungUpOn) {
+  TcpEmulator emu;
+  std::optional<PlateDriver> first = PlateDriver::open(emu.address(), kFast);
+  const auto t0 = Clock::now();
+  try {
+    (void)PlateDriver::open(emu.address(), kFast);
+    ADD_FAILURE() << "a second client was served";
+  } catch (const wpg::IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("refused the connection: busy (rig: serving another host"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 1.0);  // not a timeout
+  wpg::StrokeRecord record;
+  EXPECT_TRUE(run_trials(*first, 1, record)[0].status.ok());  // the first was not disturbed
+  first.reset();
+  PlateDriver next = PlateDriver::open(emu.address(), kFast);  // served once the first has gone
+  EXPECT_TRUE(run_trials(next, 1, record)[0].status.ok());
+}
+
+TEST(RigEmulator, AnIdleClientIsDisconnected) {
+  TcpEmulator emu(faulty({.idle_timeout_ms = 100}));
+  wpg::Transport idle = wpg::open_transport(emu.address(), std::chrono::seconds(1));
+  const auto t0 = Clock::now();
+  std::array<std::uint8_t, 4096> bytes;
+  std::size_t got = 0;
+  wpg::IoStatus s;
+  do  // the rig's statuses, then the end of the connection
+    s = idle.read_some(bytes, got, t0 + std::chrono::seconds(5));
+  while (s == wpg::IoStatus::ok);
+  EXPECT_EQ(s, wpg::IoStatus::closed);
+  const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_GE(waited, 0.09);
+  EXPECT_LT(waited, 1.0);
+  PlateDriver driver = PlateDriver::open(emu.address(), kFast);
+  wpg::StrokeRecord record;
+  EXPECT_TRUE(run_trials(driver, 1, record)[0].status.ok());
+}
+
+/// Seconds that halting `emu` takes.
+double seconds_to_halt(TcpEmulator& emu) {
+  const auto t0 = Clock::now();
+  emu.halt();
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+TEST(RigEmulator, StopsWithinASecondDuringALongDelay) {
+  TcpEmulator emu(faulty({.delay_ms = 20000}));
+  wpg::RigLink client(wpg::open_transport(emu.address(), std::chrono::seconds(1)));
+  client.send(wpg::protocol::Hello{.nonce = 1}, 1, Clock::now() + std::chrono::seconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // the reply waits 20 s
+  EXPECT_LT(seconds_to_halt(emu), 1.0);
+}
+
+TEST(RigEmulator, StopsWithinASecondWhenTheClientNeverReads) {
+  TcpEmulator emu;
+  {
+    RawClient client(emu.address(), 65535);  // the longest watchdog a Hello can ask for
+    const auto z = sine(client.info, 0.02, 10.0);
+    client.upload(z, wpg::protocol::crc32_of(z));
+    client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 100});  // 1 M samples
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the socket's buffers fill
+    EXPECT_LT(seconds_to_halt(emu), 1.0);
+  }
+}
+
 TEST(RigEmulator, WatchdogStopsTheRunWhenTheHostGoesSilent) {
   TcpEmulator emu(faulty({.realtime = true}));
   {
@@ -647,6 +843,9 @@ TEST(RigAddress, ParsesTcpAndSerialAndRejectsTheRestWithTheAcceptedForms) {
 TEST(TcpListener, BindsLoopbackByDefault) {
   wpg::TcpListener listener;
   EXPECT_EQ(listener.address().rfind("tcp://127.0.0.1:", 0), 0u);
+  EXPECT_TRUE(listener.loopback());
+  EXPECT_TRUE(wpg::TcpListener(0, "localhost").loopback());
+  EXPECT_FALSE(wpg::TcpListener(0, "0.0.0.0").loopback());  // every interface
   EXPECT_GT(listener.port(), 0);
   // Nobody there: accept() gives up at its deadline, connect fails with the address named.
   EXPECT_FALSE(listener.accept(Clock::now() + std::chrono::milliseconds(5)).is_open());
@@ -676,13 +875,14 @@ std::thread answer_hello(wpg::TcpListener& listener, wpg::protocol::HelloReply r
 }
 
 TEST(PlateDriver, RefusesARigOfAnotherProtocolVersion) {
+  // Version 1 rigs ack a Start only once they have played it, and know no Resend.
   wpg::TcpListener listener;
-  std::thread rig = answer_hello(listener, {.version = 2});
+  std::thread rig = answer_hello(listener, {.version = 1});
   try {
     (void)PlateDriver::open(listener.address());
-    ADD_FAILURE() << "accepted version 2";
+    ADD_FAILURE() << "accepted version 1";
   } catch (const wpg::IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("protocol version 2, this driver version 1"),
+    EXPECT_NE(std::string(e.what()).find("protocol version 1, this driver version 2"),
               std::string::npos)
         << e.what();
   }

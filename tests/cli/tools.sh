@@ -74,6 +74,7 @@ for tool in "$@"; do
       done
       expect 2 "$tool" --drop-rate 2
       expect 2 "$tool" --delay-ms -1
+      expect 2 "$tool" --idle-timeout-ms 0
       # A port that is taken is a runtime error, 1.
       "$tool" --listen tcp://127.0.0.1:0 >"$dir/sim.out" 2>&1 &
       pids+=($!)

@@ -6,13 +6,18 @@
 #    healthy rig completes the run without touching the rows already written;
 #  - a rig that stops answering ends the run with exit code 3 and a timeout message;
 #  - a rig that is not there is exit code 1, a message naming the address and a hint to try
-#    wpg-rig-sim there, and no files.
+#    wpg-rig-sim there, and no files;
+#  - with 5 % of the frames dropped, or corrupted, a 400-trial run completes with the loss-free
+#    run's log;
+#  - wpg-rig-sim tells a second client "busy", drops an idle one after --idle-timeout-ms, obeys
+#    SIGTERM within a second during a 20 s --delay-ms, and warns when it listens on 0.0.0.0.
 # Usage: wpg_learn_rig.sh PATH/TO/wpg-learn PATH/TO/wpg-rig-sim
 set -u
 learn="$1"
 sim="$2"
 dir=$(mktemp -d)
 sim_pid=""
+loss_pids=()
 stop_sim() {
   if [ -n "$sim_pid" ]; then
     kill "$sim_pid" 2>/dev/null
@@ -20,7 +25,7 @@ stop_sim() {
     sim_pid=""
   fi
 }
-trap 'stop_sim; rm -rf "$dir"' EXIT
+trap 'stop_sim; for p in "${loss_pids[@]}"; do kill "$p" 2>/dev/null; wait "$p" 2>/dev/null; done; rm -rf "$dir"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
@@ -118,6 +123,101 @@ run_learn absent_serial --rig "serial:$dir/no-such-tty"
 [ "$code" -eq 1 ] || fail "an absent serial rig exited with $code, expected 1"
 grep -qF "wpg-rig-sim --listen pty" "$dir/absent_serial.out" ||
   fail "the serial message does not suggest wpg-rig-sim --listen pty: $(cat "$dir/absent_serial.out")"
+
+# 5. Loss: with 5 % of the frames dropped (either way), or with one bit flipped in 5 % of them, a
+# 400-trial run completes, and its log is the loss-free run's byte for byte: a lost ack, Start,
+# batch or status costs a retry, never a trial. At 0.5 s periods, 231 of the 400 trials reach the
+# rig (the envelope refuses the others before it); each loss waits out a 100 ms reply timeout,
+# so the two runs, side by side, take about 25 s of wall time and little CPU.
+# loss_sim NAME ARGS...: starts a wpg-rig-sim (seed 1) with ARGS beside any other, sets $addr.
+loss_sim() {
+  local name="$1"
+  shift
+  "$sim" --listen tcp://127.0.0.1:0 --seed 1 "$@" >"$dir/$name.sim.out" 2>"$dir/$name.sim.err" &
+  loss_pids+=($!)
+  addr=""
+  for _ in $(seq 1 200); do
+    addr=$(sed -n 's/^wpg-rig-sim: serving on //p' "$dir/$name.sim.out")
+    [ -n "$addr" ] && return 0
+    sleep 0.05
+  done
+  fail "wpg-rig-sim $* did not start: $(cat "$dir/$name.sim.err")"
+  return 1
+}
+# learn_400 NAME ADDRESS: the 400-trial run (learner seed 1) at 0.5 s periods; its exit code in
+# $dir/NAME.code.
+learn_400() {
+  timeout 200 "$learn" --quiet --period 0.5 --rig "$2" --log "$dir/$1.csv" >"$dir/$1.out" 2>&1
+  echo $? >"$dir/$1.code"
+}
+if loss_sim lossless; then
+  learn_400 lossless "$addr"
+  loss_sim drop --drop-rate 0.05 && drop_addr="$addr"
+  loss_sim corrupt --corrupt-rate 0.05 && corrupt_addr="$addr"
+  learn_400 drop "$drop_addr" &
+  drop_pid=$!
+  learn_400 corrupt "$corrupt_addr" &
+  corrupt_pid=$!
+  wait "$drop_pid" "$corrupt_pid"
+  [ "$(cat "$dir/lossless.code")" -eq 0 ] || fail "the loss-free run failed: $(cat "$dir/lossless.out")"
+  [ "$(status_column "$dir/lossless.csv" | grep -c '^ok$')" -ge 200 ] ||
+    fail "the loss-free run has fewer than 200 trials that reached the rig"
+  for name in drop corrupt; do
+    [ "$(cat "$dir/$name.code")" -eq 0 ] || fail "the $name run exited with $(cat "$dir/$name.code"): $(cat "$dir/$name.out")"
+    [ "$(rows "$dir/$name.csv")" -eq 400 ] || fail "the $name run logged $(rows "$dir/$name.csv") trials"
+    ! status_column "$dir/$name.csv" | grep -q rig_fault ||
+      fail "the $name run lost trials to rig faults: $(grep rig_fault "$dir/$name.csv" | head -n 2)"
+    cmp -s "$dir/lossless.csv" "$dir/$name.csv" ||
+      fail "the $name run's log differs from the loss-free run's: $(diff "$dir/lossless.csv" "$dir/$name.csv" | head -n 4)"
+  done
+fi
+for p in "${loss_pids[@]}"; do
+  kill "$p" 2>/dev/null
+  wait "$p" 2>/dev/null
+done
+loss_pids=()
+
+# 6. wpg-rig-sim against its clients. A client that connects and says nothing: meanwhile another
+# is told "busy" at once (exit 1, not a hello timeout), and once --idle-timeout-ms has dropped the
+# idle one, the next is served.
+start_sim --idle-timeout-ms 400 && {
+  exec 3<>"/dev/tcp/127.0.0.1/${addr##*:}"
+  run_learn busy --rig "$addr"
+  [ "$code" -eq 1 ] || fail "a second client exited with $code, expected 1"
+  grep -qF "refused the connection: busy" "$dir/busy.out" ||
+    fail "the second client was not told busy: $(cat "$dir/busy.out")"
+  sleep 0.8
+  run_learn after_idle --rig "$addr"
+  [ "$code" -eq 0 ] || fail "the client after an idle one exited with $code: $(cat "$dir/after_idle.out")"
+  exec 3<&-
+}
+# SIGTERM during a 20 s --delay-ms, with a client waiting for its hello: obeyed within a second.
+start_sim --delay-ms 20000 && {
+  run_learn delayed --rig "$addr" &
+  learn_pid=$!
+  sleep 0.3
+  t0=$(date +%s%N)
+  kill -TERM "$sim_pid"
+  wait "$sim_pid"
+  sim_code=$?
+  waited_ms=$((($(date +%s%N) - t0) / 1000000))
+  sim_pid=""
+  [ "$waited_ms" -lt 1000 ] || fail "wpg-rig-sim took $waited_ms ms to obey SIGTERM"
+  [ "$sim_code" -eq 0 ] || fail "wpg-rig-sim exited with $sim_code on SIGTERM, expected 0"
+  wait "$learn_pid"
+}
+# Listening on every interface comes with a warning on stderr; on loopback, none.
+! grep -qF "warning" "$dir/sim.err" || fail "a loopback wpg-rig-sim warned: $(cat "$dir/sim.err")"
+"$sim" --listen tcp://0.0.0.0:0 >"$dir/any.out" 2>"$dir/any.err" &
+any_pid=$!
+for _ in $(seq 1 200); do
+  grep -qF "serving on" "$dir/any.out" && break
+  sleep 0.05
+done
+kill "$any_pid" 2>/dev/null
+wait "$any_pid" 2>/dev/null
+grep -qF "warning: tcp://0.0.0.0:" "$dir/any.err" && grep -qF "reachable from other machines" "$dir/any.err" ||
+  fail "listening on 0.0.0.0 gave no warning: $(cat "$dir/any.err")"
 
 if [ "$failures" -eq 0 ]; then echo "wpg-learn --rig tcp: all checks passed"; fi
 exit $((failures > 0))

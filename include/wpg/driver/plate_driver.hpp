@@ -12,6 +12,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <wpg/core/error.hpp>
 #include <wpg/driver/protocol.hpp>
@@ -29,8 +30,11 @@ struct PlateDriverParams {
   /// Wait for the Ack or Nack of one attempt of a command [ms].
   int reply_timeout_ms = 100;
   /// Attempts of a command after the first, with the same sequence number (the rig answers a
-  /// repeat without acting twice).
-  int retries = 3;
+  /// repeat without acting twice); also the Starts after the first, and the rounds of Resend
+  /// without an answer, that a run tries. At 5 % loss each way an attempt fails one time in ten,
+  /// and all 7 one time in 10^7: a run of 400 trials of 17 commands each completes but about once
+  /// in 1700 runs.
+  int retries = 6;
   /// Longest silence from the rig during a run (its Status comes every status period) [ms].
   int silence_timeout_ms = 250;
   /// Period of the host heartbeat during a run [ms].
@@ -57,16 +61,20 @@ struct PlateDriverParams {
 struct PlateDriverStats {
   std::uint64_t frames_sent = 0;
   std::uint64_t frames_received = 0;
-  std::uint64_t bad_frames = 0;        ///< COBS, CRC or layout errors
-  std::uint64_t duplicate_frames = 0;  ///< rig frames with an old sequence number
-  std::uint64_t lost_frames = 0;       ///< gaps in the rig's sequence numbers
-  std::uint64_t retries = 0;           ///< command attempts after the first
-  std::uint64_t lost_samples = 0;      ///< samples missing from sample batches
+  std::uint64_t bad_frames = 0;         ///< COBS, CRC or layout errors
+  std::uint64_t duplicate_frames = 0;   ///< rig frames with an old sequence number
+  std::uint64_t lost_frames = 0;        ///< gaps in the rig's sequence numbers
+  std::uint64_t retries = 0;            ///< command attempts after the first
+  std::uint64_t requested_samples = 0;  ///< samples asked for again with Resend
+  std::uint64_t lost_samples = 0;       ///< samples still missing when a run gave up on them
 };
 
 /// Drives a plate controller that speaks the rig protocol. Models RigInterface:
 /// - run() uploads the one-period trajectory in chunks with a CRC-32 over the whole, starts
-///   settling + recorded periods, and collects the sample batches into the record;
+///   settling + recorded periods, and collects the sample batches into the record; it repeats a
+///   Start whose run shows no sign of life (an Ack, a batch or a Status of it) and asks again,
+///   with Resend, for the samples missing at the end of the run, so that a run survives lost
+///   frames;
 /// - run() checks the trajectory as the rig will (check_trajectory() on info() and the held heave
 ///   of the rig's last snapshot) and throws TrajectoryRejected before it uploads anything; should
 ///   the rig refuse it for its limits all the same, that throws TrajectoryRejected with the
@@ -79,8 +87,9 @@ struct PlateDriverStats {
 class PlateDriver {
  public:
   /// Handshakes over `transport`. Throws IoError if the rig does not answer within
-  /// connect_timeout_ms, speaks another protocol version, or reports invalid information (a
-  /// RigInfo that fails RigInfo::validate(), or a max_trajectory_samples of 0).
+  /// connect_timeout_ms, refuses the connection as busy (it serves another host), speaks another
+  /// protocol version, or reports invalid information (a RigInfo that fails RigInfo::validate(),
+  /// or a max_trajectory_samples of 0).
   explicit PlateDriver(Transport transport, PlateDriverParams params = {})
       : m_params((params.validate(), params)), m_link(std::move(transport)) {
     handshake();
@@ -139,17 +148,14 @@ class PlateDriver {
                   chunk.setpoints_m.begin());
       reply = command(chunk);
     }
-    record.prepare(m_info.sample_rate_hz, request.period_s,
-                   request.periods);  // before the start: nothing allocates while the plate moves
-    if (reply.kind == Reply::acked)
-      reply = command(Start{request.settling_periods, request.periods});
-    if (reply.kind == Reply::refused && reply.nack.code == NackCode::limit_violation)
-      throw TrajectoryRejected(std::string(reply.nack.detail.view()));
     if (reply.kind != Reply::acked)
-      return failure(reply, "run");
+      return refused(reply);
+    // Before the start: nothing allocates while the plate moves.
+    record.prepare(m_info.sample_rate_hz, request.period_s, request.periods);
+    m_have.assign(static_cast<std::size_t>(record.size()), false);
     const double duration_s = static_cast<double>(n) *
                               (request.settling_periods + request.periods) / m_info.sample_rate_hz;
-    return collect(m_command_seq, record, duration_s);
+    return start_and_collect(Start{request.settling_periods, request.periods}, record, duration_s);
   }
 
   /// Brings the heave to rest (controlled stop). Safe at any time.
@@ -192,6 +198,11 @@ class PlateDriver {
           throw IoError("rig at " + m_link.transport().name() + " closed the link during hello");
         if (s == IoStatus::timeout)
           break;
+        if (const auto* refusal = std::get_if<protocol::Nack>(&frame.message);
+            refusal != nullptr && refusal->command_seq == 0 &&
+            refusal->code == protocol::NackCode::busy)
+          throw IoError("rig at " + m_link.transport().name() + " refused the connection: busy (" +
+                        std::string(refusal->detail.view()) + ")");
         const auto* reply = std::get_if<protocol::HelloReply>(&frame.message);
         if (reply == nullptr || reply->nonce != nonce)
           continue;  // left over from before this connection
@@ -280,7 +291,7 @@ class PlateDriver {
       reply.fault = *m_lost;
       return reply;
     }
-    const std::uint32_t seq = m_command_seq = ++m_seq;
+    const std::uint32_t seq = ++m_seq;
     protocol::Frame frame;
     for (int attempt = 0; attempt <= m_params.retries; ++attempt) {
       if (attempt > 0)
@@ -313,6 +324,14 @@ class PlateDriver {
     return reply;
   }
 
+  /// The outcome of run() for a failed or refused upload or Start: throws TrajectoryRejected with
+  /// the rig's message if it refused the trajectory for its limits.
+  RigStatus refused(const Reply& reply) const {
+    if (reply.kind == Reply::refused && reply.nack.code == protocol::NackCode::limit_violation)
+      throw TrajectoryRejected(std::string(reply.nack.detail.view()));
+    return failure(reply, "run");
+  }
+
   /// The RigFault of a failed or refused command.
   RigFault failure(const Reply& reply, const char* what) const {
     if (reply.kind == Reply::failed)
@@ -340,22 +359,52 @@ class PlateDriver {
     return failure(reply, what);
   }
 
-  /// Receives the run's samples into `record` until the rig reports its end.
-  RigStatus collect(std::uint32_t run_seq, StrokeRecord& record, double duration_s) {
+  /// Starts the run and receives its samples into `record` until the rig reports its end and
+  /// every sample is in. The run's id is the Start's sequence number: the Start is repeated (the
+  /// same frame, which the rig answers without starting again) every reply_timeout_ms until an
+  /// Ack, a batch or a Status of the run shows that it started, and the batches that come before
+  /// the Ack are kept. Samples still missing when the run has ended are asked for again with
+  /// Resend every reply_timeout_ms, until `retries` + 1 rounds in a row bring none of them.
+  RigStatus start_and_collect(const protocol::Start& start, StrokeRecord& record,
+                              double duration_s) {
     using namespace protocol;
+    const std::uint32_t run = ++m_seq;
     const auto expected = static_cast<std::uint32_t>(record.size());
-    const double travel = 2.0 * m_info.limits.max_abs_z_m;
-    std::uint32_t next = 0, lost = 0;
-    std::optional<std::uint32_t> bad_sample;
-    const auto give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                            std::chrono::duration<double>(2.0 * duration_s + 1.0));
+    std::uint32_t have = 0;
+    bool started = false, ended = false;
+    int unanswered = 0;  // Starts, or rounds of Resends, sent since the rig last showed progress
+    auto next_send = Clock::now();
+    auto last_heard = next_send;
+    const auto give_up = next_send + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(2.0 * duration_s + 1.0));
     Frame frame;
     for (;;) {
-      const auto silence = Clock::now() + ms(m_params.silence_timeout_ms);
-      const Got g = receive(frame, std::min(silence, give_up));
+      if ((!started || ended) && Clock::now() >= next_send) {
+        if (unanswered > m_params.retries) {
+          if (started)
+            return lost(expected - have, expected);
+          return RigFault{RigFaultCode::timeout, true,
+                          "PlateDriver: no sign of the run after " +
+                              std::to_string(m_params.retries + 1) + " Starts, " +
+                              std::to_string(m_params.reply_timeout_ms) + " ms apart"};
+        }
+        if (!started && unanswered > 0)
+          ++m_stats.retries;
+        ++unanswered;
+        const auto deadline = Clock::now() + ms(m_params.reply_timeout_ms);
+        if (!(started ? request_missing(run, deadline) : send_command(start, run, deadline)))
+          return *m_lost;
+        next_send = deadline;
+      }
+      const auto silent_at = last_heard + ms(m_params.silence_timeout_ms);
+      const auto wake = !started || ended ? std::min({silent_at, give_up, next_send})
+                                          : std::min(silent_at, give_up);
+      const Got g = receive(frame, wake);
       if (g == Got::closed)
         return *m_lost;
       if (g == Got::timeout) {
+        if (Clock::now() < silent_at && Clock::now() < give_up)
+          continue;             // time to send again
         (void)command(Stop{});  // bring the rig to rest if it still hears us
         return RigFault{RigFaultCode::timeout, true,
                         Clock::now() >= give_up
@@ -363,64 +412,128 @@ class PlateDriver {
                             : "PlateDriver: no frame from the rig for " +
                                   std::to_string(m_params.silence_timeout_ms) + " ms during a run"};
       }
-      if (const auto* b = std::get_if<SampleBatch>(&frame.message)) {
-        if (b->run_seq != run_seq || b->first_index < next ||
-            b->count > expected - std::min(expected, b->first_index))
-          continue;  // another run's, a repeat, or beyond the record
-        lost += b->first_index - next;
-        for (std::uint32_t k = 0; k < b->count; ++k) {
-          const Sample& s = b->samples[k];
-          const auto i = static_cast<Index>(b->first_index + k);
-          record.z_command_m(i) = s.z_command_m;
-          record.z_measured_m(i) = s.z_measured_m;
-          record.x_rad(i) = s.x_rad;
-          record.force_n(i) = s.force_n;
-          const bool sane = std::isfinite(s.z_command_m) && std::isfinite(s.z_measured_m) &&
-                            std::isfinite(s.x_rad) && std::isfinite(s.force_n) &&
-                            std::abs(s.z_measured_m) <= travel;
-          if (!sane && !bad_sample)
-            bad_sample = b->first_index + k;
+      last_heard = Clock::now();
+      if (const auto* n = std::get_if<Nack>(&frame.message); n != nullptr && n->command_seq == run)
+        return refused({.kind = Reply::refused, .nack = *n});
+      const auto* ack = std::get_if<Ack>(&frame.message);
+      const auto* batch = std::get_if<SampleBatch>(&frame.message);
+      const auto* status = std::get_if<Status>(&frame.message);
+      if (!(ack != nullptr && ack->command_seq == run) &&
+          !(batch != nullptr && batch->run_seq == run) &&
+          !(status != nullptr && status->run_seq == run))
+        continue;  // not about this run
+      if (!started)
+        unanswered = 0;
+      started = true;
+      if (batch != nullptr) {
+        const std::uint32_t got = store(*batch, record);
+        have += got;
+        if (got > 0)
+          unanswered = 0;
+      } else if (status != nullptr) {
+        if (auto fault = fault_of(status->snapshot, status->detail.view()))
+          return *fault;
+        if (!ended && status->snapshot.state != RigState::running) {
+          ended = true;
+          record.start_time_s = status->start_time_s;
+          next_send = Clock::now();  // ask at once for what is missing
         }
-        next = b->first_index + b->count;
+      }
+      if (ended && have == expected)
+        return checked(record);
+    }
+  }
+
+  /// Sends the command `message` with sequence number `seq`; false, with the link lost, if that
+  /// fails.
+  bool send_command(const protocol::Message& message, std::uint32_t seq,
+                    Clock::time_point deadline) {
+    if (m_link.send(message, seq, deadline) == IoStatus::closed)
+      lose("the link to the rig failed while sending");
+    return !m_lost;
+  }
+
+  /// Asks with one Resend for each range of samples of `run` still missing; false, with the link
+  /// lost, if a send fails.
+  bool request_missing(std::uint32_t run, Clock::time_point deadline) {
+    const auto n = static_cast<std::uint32_t>(m_have.size());
+    for (std::uint32_t first = 0; first < n;) {
+      if (m_have[first]) {
+        ++first;
         continue;
       }
-      const auto* status = std::get_if<Status>(&frame.message);
-      if (status == nullptr || status->run_seq != run_seq)
-        continue;
-      if (auto fault = fault_of(status->snapshot, status->detail.view()))
-        return *fault;
-      if (status->snapshot.state == RigState::running)
-        continue;
-      lost += expected - next;
-      m_stats.lost_samples += lost;
-      if (lost > 0)
-        return RigFault{RigFaultCode::communication, true,
-                        "PlateDriver: " + std::to_string(lost) + " of " + std::to_string(expected) +
-                            " samples lost on the link"};
-      if (bad_sample) {
-        const auto i = static_cast<Index>(*bad_sample);
+      std::uint32_t end = first;
+      while (end < n && !m_have[end])
+        ++end;
+      m_stats.requested_samples += end - first;
+      if (!send_command(protocol::Resend{run, first, end - first}, ++m_seq, deadline))
+        return false;
+      first = end;
+    }
+    return true;
+  }
+
+  /// Stores the samples of `batch` that the record lacks; returns how many.
+  std::uint32_t store(const protocol::SampleBatch& batch, StrokeRecord& record) {
+    const auto expected = static_cast<std::uint32_t>(m_have.size());
+    if (batch.count > expected - std::min(expected, batch.first_index))
+      return 0;  // beyond the record
+    std::uint32_t stored = 0;
+    for (std::uint32_t k = 0; k < batch.count; ++k) {
+      const std::uint32_t i = batch.first_index + k;
+      if (m_have[i])
+        continue;  // a repeat
+      const protocol::Sample& s = batch.samples[k];
+      const auto j = static_cast<Index>(i);
+      record.z_command_m(j) = s.z_command_m;
+      record.z_measured_m(j) = s.z_measured_m;
+      record.x_rad(j) = s.x_rad;
+      record.force_n(j) = s.force_n;
+      m_have[i] = true;
+      ++stored;
+    }
+    return stored;
+  }
+
+  /// The fault of a run whose `missing` samples of `expected` never came.
+  RigFault lost(std::uint32_t missing, std::uint32_t expected) {
+    m_stats.lost_samples += missing;
+    return {RigFaultCode::communication, true,
+            "PlateDriver: " + std::to_string(missing) + " of " + std::to_string(expected) +
+                " samples lost on the link (" + std::to_string(m_params.retries + 1) +
+                " rounds of Resend in a row brought none of them)"};
+  }
+
+  /// The outcome of a complete record: a hardware fault for its first implausible sample (NaN or
+  /// infinite, or a heave beyond twice the travel limit), else ok.
+  RigStatus checked(const StrokeRecord& record) const {
+    const double travel = 2.0 * m_info.limits.max_abs_z_m;
+    for (Index i = 0; i < record.size(); ++i) {
+      const bool sane = std::isfinite(record.z_command_m(i)) &&
+                        std::isfinite(record.z_measured_m(i)) && std::isfinite(record.x_rad(i)) &&
+                        std::isfinite(record.force_n(i)) &&
+                        std::abs(record.z_measured_m(i)) <= travel;
+      if (!sane)
         return RigFault{RigFaultCode::hardware, true,
-                        "PlateDriver: implausible sample " + std::to_string(*bad_sample) +
+                        "PlateDriver: implausible sample " + std::to_string(i) +
                             " (z_measured_m = " + detail::to_text(record.z_measured_m(i)) +
                             ", x_rad = " + detail::to_text(record.x_rad(i)) +
                             ", force_n = " + detail::to_text(record.force_n(i)) + ")"};
-      }
-      record.start_time_s = status->start_time_s;
-      return {};
     }
+    return {};
   }
 
   PlateDriverParams m_params;
   RigLink m_link;
   RigInfo m_info{};
   std::uint32_t m_max_samples = 0;
-  double m_held_z_m = 0.0;          // where the rig held the heave in its last snapshot
-  std::uint32_t m_seq = 0;          // last host sequence number used
-  std::uint32_t m_command_seq = 0;  // that of the last command
-  std::uint32_t m_rig_seq = 0;      // last rig sequence number accepted
+  double m_held_z_m = 0.0;      // where the rig held the heave in its last snapshot
+  std::uint32_t m_seq = 0;      // last host sequence number used
+  std::uint32_t m_rig_seq = 0;  // last rig sequence number accepted
   Clock::time_point m_next_heartbeat{};
   std::optional<RigFault> m_lost;
   PlateDriverStats m_stats;
+  std::vector<bool> m_have;  // which samples of the run in progress have come
 };
 
 static_assert(RigInterface<PlateDriver>);

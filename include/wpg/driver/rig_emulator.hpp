@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <sys/socket.h>
 #include <thread>
 #include <unistd.h>
 #include <vector>
@@ -52,6 +54,9 @@ struct RigEmulatorParams {
   double nan_samples = 0.0;
   /// Seed of the fault injector (independent of the plate's seed).
   std::uint64_t injection_seed = 1;
+  /// A TCP client that sends no frame for this long is disconnected, so that an idle connection
+  /// cannot hold the rig [ms]. A serial line has no connection to end: there it does nothing.
+  int idle_timeout_ms = 10000;
 
   void validate() const {
     constexpr const char* kWho = "RigEmulatorParams";
@@ -64,12 +69,15 @@ struct RigEmulatorParams {
     detail::require_in_closed(kWho, "nan_samples", nan_samples, 0.0, 1.0);
     if (delay_ms < 0 || delay_ms > 60000)
       detail::fail(kWho, "delay_ms", "in [0, 60000]", delay_ms);
+    if (idle_timeout_ms < 1 || idle_timeout_ms > 86400000)
+      detail::fail(kWho, "idle_timeout_ms", "in [1, 86400000]", idle_timeout_ms);
   }
 };
 
 /// The rig side of the protocol over a MockPlate. One connection at a time; the plate, the
 /// latched fault and the one-shot fault injections persist across connections, as a real
-/// controller's would.
+/// controller's would. It acknowledges a Start before it plays the run, plays the plate piecewise
+/// while it streams the samples and reads the link, and answers Resend from the run's record.
 class RigEmulator {
  public:
   explicit RigEmulator(RigEmulatorParams params = {})
@@ -80,22 +88,36 @@ class RigEmulator {
   const MockPlate& plate() const noexcept { return m_plate; }
   const RigEmulatorParams& params() const noexcept { return m_params; }
 
-  /// Serves one connection until the peer closes it, the emulator disconnects on purpose, or
-  /// `stop` turns true (checked at least every status period).
+  /// Longest wait for the host to take one frame: a host that does not read loses frames (which
+  /// the protocol recovers) but cannot hold the rig, or a request to stop, for longer.
+  static constexpr std::chrono::milliseconds kMaxWriteWait{250};
+  /// Most samples played between two reads of the link, so that the host is heard while the plate
+  /// plays (the settling periods are played but not streamed).
+  static constexpr std::size_t kStepsPerRead = 1000;
+
+  /// Serves one connection until the peer closes it, the emulator disconnects on purpose (an
+  /// injection, or a TCP client idle for idle_timeout_ms), or `stop` turns true: seen within
+  /// kMaxWriteWait plus a status period, whatever the peer does.
   void serve(RigLink& link, const std::atomic<bool>& stop) {
     m_link = &link;
+    m_stop = &stop;
+    m_serial = ::isatty(link.transport().fd()) != 0;
     m_open = true;
     m_last_host = SteadyClock::now();
     m_next_status = m_last_host + status_period();
     m_have_reply = false;
     protocol::Frame frame;
-    while (m_open && !stop.load(std::memory_order_relaxed)) {
+    while (m_open && !stopping()) {
       const auto now = SteadyClock::now();
       if (m_stalled) {
         // A hung controller: it drains its input but neither acts nor answers.
         if (link.receive(frame, now + status_period()) == IoStatus::closed)
           break;
         continue;
+      }
+      if (!m_serial && now - m_last_host > std::chrono::milliseconds(m_params.idle_timeout_ms)) {
+        link.transport().close();  // an idle client must not hold the rig
+        break;
       }
       auto deadline = std::min(m_next_status, now + status_period());
       if (m_state == protocol::RigState::running)
@@ -115,26 +137,33 @@ class RigEmulator {
     }
     m_stalled = false;  // an injected stall lasts until the host disconnects
     m_link = nullptr;
+    m_stop = nullptr;
   }
 
-  /// Serves a TCP listener: one client after another until `stop`.
+  /// Serves a TCP listener: one client after another until `stop`. A client that connects while
+  /// another is served is refused (refuse_others()).
   void serve(TcpListener& listener, const std::atomic<bool>& stop) {
     while (!stop.load(std::memory_order_relaxed)) {
       Transport client = listener.accept(SteadyClock::now() + status_period());
       if (!client.is_open())
         continue;
       RigLink link(std::move(client));
+      m_listener = &listener;
       serve(link, stop);
+      m_listener = nullptr;
     }
   }
 
  private:
   using Clock = SteadyClock;
+  /// How often an injected delay looks whether serve() is told to stop.
+  static constexpr std::chrono::milliseconds kStopPoll{10};
 
   std::chrono::milliseconds status_period() const {
     return std::chrono::milliseconds(m_params.status_period_ms);
   }
 
+  bool stopping() const noexcept { return m_stop->load(std::memory_order_relaxed); }
   bool chance(double p) noexcept { return p > 0.0 && detail::uniform01(m_injector) < p; }
   bool drop() noexcept { return chance(m_params.drop_rate); }
 
@@ -143,15 +172,23 @@ class RigEmulator {
             m_fault && m_fault->recoverable, m_held_z_m};
   }
 
-  /// Sends one frame through the fault injector; counts it for the one-shot injections.
+  /// Sends one frame through the fault injector; counts it for the one-shot injections. Sends
+  /// nothing once serve() is told to stop.
   void send(const protocol::Message& message) {
-    if (!m_open || m_await_hello)
+    if (!m_open || m_await_hello || stopping())
       return;
     ++m_frames_sent;
-    if (m_params.delay_ms > 0)
-      std::this_thread::sleep_for(std::chrono::milliseconds(m_params.delay_ms));
+    if (m_params.delay_ms > 0) {
+      const auto until = Clock::now() + std::chrono::milliseconds(m_params.delay_ms);
+      while (!stopping() && Clock::now() < until)  // a stop request cuts the delay short
+        std::this_thread::sleep_for(std::min<Clock::duration>(until - Clock::now(), kStopPoll));
+      if (stopping())
+        return;
+    }
     const auto bytes = m_link->encode(message, ++m_seq);
-    const auto deadline = Clock::now() + std::chrono::milliseconds(m_watchdog_ms);
+    const auto deadline =
+        Clock::now() +
+        std::min<Clock::duration>(std::chrono::milliseconds(m_watchdog_ms), kMaxWriteWait);
     if (!drop()) {
       if (chance(m_params.corrupt_rate)) {
         const auto at = static_cast<std::size_t>(detail::uniform01(m_injector) *
@@ -167,7 +204,7 @@ class RigEmulator {
     if (m_frames_sent == m_params.disconnect_after) {
       // A socket is closed; a serial line cannot be, so the controller resets instead: it
       // ignores everything but a new Hello, and the host times out.
-      if (::isatty(m_link->transport().fd()))
+      if (m_serial)
         m_await_hello = true;
       else
         m_link->transport().close();
@@ -192,6 +229,33 @@ class RigEmulator {
       s.detail.assign(m_fault->detail);
     m_next_status = Clock::now() + status_period();
     send(s);
+    if (m_open && m_listener != nullptr)
+      refuse_others();
+  }
+
+  /// Tells every client waiting on the listener that the rig serves another host (a Nack busy
+  /// with command_seq 0, outside the fault injector), and hangs up on it; unless the host served
+  /// has hung up, and the next client is to be served.
+  void refuse_others() {
+    char byte = 0;
+    if (::recv(m_link->transport().fd(), &byte, 1, MSG_PEEK | MSG_DONTWAIT) == 0)
+      return;  // the end of the connection is waiting to be read
+    for (;;) {
+      Transport client = m_listener->accept(Clock::now());
+      if (!client.is_open())
+        return;
+      RigLink other(std::move(client));
+      protocol::Nack refusal{
+          .command_seq = 0, .code = protocol::NackCode::busy, .snapshot = snapshot()};
+      refusal.detail.assign("rig: serving another host; try again once it disconnects");
+      (void)other.send(refusal, 1, Clock::now() + kMaxWriteWait);
+      // Read what the client sent so far (its Hello): a socket closed with unread input would be
+      // reset, and the reset could discard the refusal before the client reads it.
+      std::array<std::uint8_t, 256> input;
+      std::size_t got = 0;
+      while (other.transport().read_some(input, got, Clock::now()) == IoStatus::ok) {
+      }
+    }
   }
 
   /// Latches `fault`: the motion stops and parks, the upload is discarded.
@@ -223,12 +287,17 @@ class RigEmulator {
       m_watchdog_ms = std::max<int>(hello->watchdog_ms, 1);
       m_last_command = frame.seq;
       m_have_reply = false;
+      m_run_seq = 0;  // a new session: the run ids of earlier ones mean nothing to it
       HelloReply reply;
       reply.nonce = hello->nonce;
       reply.info = m_plate.info();
       reply.max_trajectory_samples = max_samples();
       reply.snapshot = snapshot();
       send(reply);
+      return;
+    }
+    if (const auto* resend = std::get_if<Resend>(&frame.message)) {
+      resend_samples(*resend);
       return;
     }
     const Type type = type_of(frame.message);
@@ -328,27 +397,17 @@ class RigEmulator {
     const RunRequest request{.period_s = m_upload_period_s,
                              .periods = start.periods,
                              .settling_periods = start.settling_periods};
-    try {
-      check_trajectory(m_plate.info(), setpoints, request, m_held_z_m);
+    try {  // checks the request as check_trajectory() does, on the held heave; plays nothing yet
+      m_plate.begin_run(setpoints, request, m_record);
     } catch (const InvalidArgument& e) {
       return nack(f, NackCode::limit_violation, e.what());
     }
+    // Acknowledged before it plays: tick() plays the run piecewise and streams it as it goes.
     m_run_seq = f.seq;
-    const RigStatus status = m_plate.run(setpoints, request, m_record);
-    // The emulator simulated the whole run just now, without reading the link: the time that took
-    // is the rig's, not the host's silence, so it must not count against the watchdog.
-    m_last_host = Clock::now();
-    if (!status.ok()) {
-      m_record.resize(0);
-      m_held_z_m = 0.0;  // MockPlate parks after a fault
-      m_fault = status.fault();
-      m_state = RigState::fault;
-      m_announce_run = true;
-      return ack(f);
-    }
     m_held_z_m = setpoints[0];
     m_state = RigState::running;
     m_announce_run = true;
+    m_played = 0;
     m_next_sample = 0;
     m_run_start = Clock::now();
     m_settling_samples = setpoints.size() * static_cast<std::size_t>(start.settling_periods);
@@ -377,7 +436,7 @@ class RigEmulator {
         return;
       }
       if (Clock::now() >= next_batch_due())
-        send_batch();
+        play_batch();
       if (m_state == RigState::running &&
           m_next_sample == static_cast<std::size_t>(m_record.size())) {
         m_state = RigState::idle;
@@ -388,15 +447,47 @@ class RigEmulator {
       send_status();
   }
 
-  void send_batch() {
-    protocol::SampleBatch batch;
-    batch.run_seq = m_run_seq;
-    batch.first_index = static_cast<std::uint32_t>(m_next_sample);
+  /// Plays the plate on, at most kStepsPerRead samples, towards the end of the next batch, and
+  /// sends the batch once it is recorded. A fault of the plate ends the run: the plate stopped
+  /// and parked by itself, as MockPlate::run() does.
+  void play_batch() {
     const std::size_t n = std::min(protocol::kMaxBatchSamples,
                                    static_cast<std::size_t>(m_record.size()) - m_next_sample);
+    const std::size_t target = m_settling_samples + m_next_sample + n;
+    const std::size_t steps = std::min(kStepsPerRead, target - m_played);
+    const RigStatus status = m_plate.advance_run(steps);
+    m_played += steps;
+    if (!status.ok()) {
+      m_held_z_m = 0.0;
+      m_fault = status.fault();
+      m_state = protocol::RigState::fault;
+      send_status();
+      return;
+    }
+    if (m_played < target)
+      return;
+    send_batch(m_next_sample, n);
+    m_next_sample += n;
+  }
+
+  /// Sends again what the host asks for of the current or last run, as far as it is recorded.
+  void resend_samples(const protocol::Resend& r) {
+    if (r.run_seq == 0 || r.run_seq != m_run_seq)
+      return;  // a run this session does not hold
+    const std::size_t end =
+        std::min<std::size_t>(std::size_t{r.first_index} + r.count, m_next_sample);
+    for (std::size_t first = r.first_index; first < end; first += protocol::kMaxBatchSamples)
+      send_batch(first, std::min(protocol::kMaxBatchSamples, end - first));
+  }
+
+  /// Sends the recorded samples [first, first + n) of the run, n at most kMaxBatchSamples.
+  void send_batch(std::size_t first, std::size_t n) {
+    protocol::SampleBatch batch;
+    batch.run_seq = m_run_seq;
+    batch.first_index = static_cast<std::uint32_t>(first);
     batch.count = static_cast<std::uint8_t>(n);
     for (std::size_t k = 0; k < n; ++k) {
-      const auto i = static_cast<Index>(m_next_sample + k);
+      const auto i = static_cast<Index>(first + k);
       batch.samples[k] = {m_record.z_command_m(i), m_record.z_measured_m(i), m_record.x_rad(i),
                           m_record.force_n(i)};
     }
@@ -408,7 +499,6 @@ class RigEmulator {
       else
         s.z_measured_m = 1.0e3;  // far beyond any heave travel
     }
-    m_next_sample += n;
     send(batch);
   }
 
@@ -416,6 +506,9 @@ class RigEmulator {
   MockPlate m_plate;
   Rng m_injector;
   RigLink* m_link = nullptr;
+  const std::atomic<bool>* m_stop = nullptr;
+  TcpListener* m_listener = nullptr;  // others to refuse while a client is served
+  bool m_serial = false;
   bool m_open = false;
   bool m_stalled = false;
   bool m_await_hello = false;
@@ -437,6 +530,7 @@ class RigEmulator {
   std::uint32_t m_upload_crc = 0;
   std::uint32_t m_run_seq = 0;
   StrokeRecord m_record;
+  std::size_t m_played = 0;  // samples of the run played so far, settling ones included
   std::size_t m_next_sample = 0, m_settling_samples = 0;
 };
 

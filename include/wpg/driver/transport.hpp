@@ -370,10 +370,14 @@ class TcpListener {
     ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
     m_port = ntohs(addr.ss_family == AF_INET6 ? reinterpret_cast<sockaddr_in6*>(&addr)->sin6_port
                                               : reinterpret_cast<sockaddr_in*>(&addr)->sin_port);
+    m_loopback = is_loopback(addr);
     m_host = host;
   }
 
   std::uint16_t port() const noexcept { return m_port; }
+  /// True if it is bound to a loopback address (127.0.0.0/8 or ::1), which no other machine can
+  /// reach; false for 0.0.0.0, :: or an interface's address.
+  bool loopback() const noexcept { return m_loopback; }
   /// The address a client passes to open_transport().
   std::string address() const { return "tcp://" + m_host + ":" + std::to_string(m_port); }
 
@@ -391,9 +395,20 @@ class TcpListener {
   }
 
  private:
+  static bool is_loopback(const sockaddr_storage& addr) noexcept {
+    if (addr.ss_family == AF_INET)
+      return (ntohl(reinterpret_cast<const sockaddr_in*>(&addr)->sin_addr.s_addr) >> 24) == 127;
+    if (addr.ss_family != AF_INET6)
+      return false;
+    const in6_addr& a = reinterpret_cast<const sockaddr_in6*>(&addr)->sin6_addr;
+    return IN6_IS_ADDR_LOOPBACK(&a) ||
+           (IN6_IS_ADDR_V4MAPPED(&a) && a.s6_addr[12] == 127);  // ::ffff:127.x.y.z
+  }
+
   Transport m_socket;
   std::string m_host;
   std::uint16_t m_port = 0;
+  bool m_loopback = false;
 };
 
 /// A pseudo-terminal for a rig emulator: the emulator talks on `master`, a driver opens `path`.

@@ -289,6 +289,11 @@ void fields(Io& io, Ref<Io, Start> m) noexcept {
 }
 
 template <class Io>
+void fields(Io& io, Ref<Io, Resend> m) noexcept {
+  walk(io, m.run_seq, m.first_index, m.count);
+}
+
+template <class Io>
 void fields(Io& io, Ref<Io, HelloReply> m) noexcept {
   walk(io, m.version, m.nonce, m.info, in_range(m.max_trajectory_samples, 0, kMaxTrajectorySamples),
        m.snapshot);
@@ -341,6 +346,9 @@ inline bool emplace_type(std::uint8_t t, Message& message) noexcept {
       return true;
     case Type::heartbeat:
       message.emplace<Heartbeat>();
+      return true;
+    case Type::resend:
+      message.emplace<Resend>();
       return true;
     case Type::hello_reply:
       message.emplace<HelloReply>();

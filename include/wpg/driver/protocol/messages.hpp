@@ -16,8 +16,9 @@
 
 namespace wpg::protocol {
 
-/// Protocol version exchanged in Hello; both sides must agree exactly.
-inline constexpr std::uint16_t kVersion = 1;
+/// Protocol version exchanged in Hello; both sides must agree exactly. Version 2 added Resend and
+/// the rule that a rig acknowledges Start before it plays the run.
+inline constexpr std::uint16_t kVersion = 2;
 /// Bytes of type and sequence number before the payload.
 inline constexpr std::size_t kHeaderSize = 5;
 /// Bytes of CRC after the payload.
@@ -48,6 +49,7 @@ enum class Type : std::uint8_t {
   emergency_stop = 0x06,
   clear_fault = 0x07,
   heartbeat = 0x08,
+  resend = 0x09,
   hello_reply = 0x81,
   ack = 0x82,
   nack = 0x83,
@@ -64,11 +66,12 @@ enum class RigState : std::uint8_t {
 
 /// Why a command was refused.
 enum class NackCode : std::uint8_t {
-  bad_message = 1,      ///< unknown or malformed for this state
-  busy = 2,             ///< the rig is running; only stop, e-stop, clear_fault, hello accepted
-  fault_latched = 3,    ///< a fault is latched; clear it first (detail holds the fault)
-  no_trajectory = 4,    ///< start without a complete upload, or a chunk without a begin
-  checksum = 5,         ///< the uploaded trajectory's CRC-32 does not match
+  bad_message = 1,    ///< unknown or malformed for this state
+  busy = 2,           ///< the rig is running (only stop, e-stop, clear_fault, hello accepted); with
+                      ///< command_seq 0, sent on connecting, it serves another host and hangs up
+  fault_latched = 3,  ///< a fault is latched; clear it first (detail holds the fault)
+  no_trajectory = 4,  ///< start without a complete upload, or a chunk without a begin
+  checksum = 5,       ///< the uploaded trajectory's CRC-32 does not match
   limit_violation = 6,  ///< the trajectory or request breaks the rig's limits (detail says how)
   too_large = 7,        ///< a trajectory of 0 setpoints, or more than max_trajectory_samples
   out_of_order = 8,     ///< a chunk does not continue the upload
@@ -172,6 +175,15 @@ struct ClearFault {
 struct Heartbeat {
   friend bool operator==(const Heartbeat&, const Heartbeat&) = default;
 };
+/// Asks the rig to send again the samples [first_index, first_index + count) of the run
+/// `run_seq`, as SampleBatches. Never acknowledged: the batches are the answer, and the rig sends
+/// only what it has recorded of that run.
+struct Resend {
+  std::uint32_t run_seq = 0;
+  std::uint32_t first_index = 0;
+  std::uint32_t count = 0;
+  friend bool operator==(const Resend&, const Resend&) = default;
+};
 struct HelloReply {
   std::uint16_t version = kVersion;
   std::uint32_t nonce = 0;
@@ -228,8 +240,9 @@ struct SampleBatch {
   }
 };
 
-using Message = std::variant<Hello, TrajectoryBegin, TrajectoryChunk, Start, Stop, EmergencyStop,
-                             ClearFault, Heartbeat, HelloReply, Ack, Nack, Status, SampleBatch>;
+using Message =
+    std::variant<Hello, TrajectoryBegin, TrajectoryChunk, Start, Stop, EmergencyStop, ClearFault,
+                 Heartbeat, Resend, HelloReply, Ack, Nack, Status, SampleBatch>;
 
 /// The type byte of a message.
 inline Type type_of(const Message& m) noexcept {
@@ -241,6 +254,7 @@ inline Type type_of(const Message& m) noexcept {
                                     Type::emergency_stop,
                                     Type::clear_fault,
                                     Type::heartbeat,
+                                    Type::resend,
                                     Type::hello_reply,
                                     Type::ack,
                                     Type::nack,
@@ -250,7 +264,7 @@ inline Type type_of(const Message& m) noexcept {
 }
 
 /// True for the host's commands, which are acknowledged, retried and deduplicated (not Hello,
-/// which has its own reply, nor Heartbeat, which is never answered).
+/// which has its own reply, nor Heartbeat and Resend, which are never acknowledged).
 inline bool is_command(Type t) noexcept {
   return t >= Type::trajectory_begin && t <= Type::clear_fault;
 }
