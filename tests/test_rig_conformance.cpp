@@ -780,8 +780,9 @@ TEST(RigEmulator, StopsWithinASecondWhenTheClientNeverReads) {
     RawClient client(emu.address(), 65535);  // the longest watchdog a Hello can ask for
     const auto z = sine(client.info, 0.02, 10.0);
     client.upload(z, wpg::protocol::crc32_of(z));
-    client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 100});  // 1 M samples
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the socket's buffers fill
+    // 1 M samples, 34 MB of batches: the socket's buffers (some 10 MB) fill within the second.
+    client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 100});
+    std::this_thread::sleep_for(std::chrono::seconds(1));
     EXPECT_LT(seconds_to_halt(emu), 1.0);
   }
 }
