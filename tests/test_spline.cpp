@@ -121,6 +121,21 @@ TEST(PeriodicCubicSpline, ExactPeaksBoundAndMatchDenseSampling) {
   EXPECT_NEAR(spline.max_abs_second_derivative(), dense_curvature, 1e-4 * dense_curvature);
 }
 
+TEST(PeriodicCubicSpline, ExactPeakIsHomogeneousFrom1eMinus300To1e300) {
+  // max_abs() of c y is |c| max_abs(y): the interior extrema (roots of S') must be found at every
+  // scale. Before the roots were scaled first, q^2 - 4pr overflowed beyond ~1e153 and underflowed
+  // below ~1e-200, the extremum was missed and a smaller knot value taken for the peak.
+  wpg::Vector<12> y;
+  y << 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, -1.0, -1.0, -1.0, -1.0, -1.0;  // the smoothed square
+  const wpg::PeriodicCubicSpline<12> unit(1.0, y);
+  ASSERT_GT(unit.max_abs(), 1.05);  // it overshoots its knots, so the peak is an interior one
+  for (int exponent = -300; exponent <= 300; ++exponent) {
+    const double c = std::pow(10.0, exponent);
+    const wpg::PeriodicCubicSpline<12> scaled(1.0, c * y);
+    EXPECT_NEAR(scaled.max_abs() / c, unit.max_abs(), 1e-14) << "scale " << c;
+  }
+}
+
 TEST(PeriodicCubicSpline, ANonFiniteTimeGivesNaNInsteadOfAnIndex) {
   Eigen::VectorXd y(4);
   y << 0.0, 1.0, 0.0, -1.0;

@@ -45,6 +45,30 @@ TEST(StrokeLearning, BadSettingsAreNamedBeforeTheSamplerSeesThem) {
       "StrokeLearningParams: w0 must be non-zero");
 }
 
+TEST(StrokeLearning, LearnsOnTheSphereOfW0AtAnyScale) {
+  // The stroke is blind to |w|, so any finite non-zero w0 is a valid start. |w0| once overflowed
+  // beyond ~1e154 (a shell of infinite radius) and vanished below ~1e-154 (w0 "zero", and every
+  // update refused because w could not be normalised).
+  const Parameters direction(0.2, -1.0, 0.5, 0.3, 0.8);
+  const double unit_norm = std::sqrt(0.04 + 1.0 + 0.25 + 0.09 + 0.64);
+  for (double scale : {1e-320, 1e-200, 1e-154, 1e154, 1e300}) {
+    const Parameters w0 = scale * direction;
+    // A subnormal w0 (and its shell radius) holds a few digits only.
+    const double tolerance = scale < 1e-300 ? 1e-2 : 1e-14;
+    auto optimizer = wpg::StrokeLearningParams{}.shell_optimizer(w0);
+    EXPECT_NEAR(optimizer.params().fixed_norm / (scale * unit_norm), 1.0, tolerance) << scale;
+    EXPECT_NEAR(optimizer.sampler().radius() / (0.1 * scale * unit_norm), 1.0, tolerance);
+    wpg::Rng rng(7);
+    for (int i = 0; i < 20; ++i) {
+      const Parameters candidate = optimizer.ask(rng) / scale;
+      optimizer.tell(candidate.dot(direction));  // any reward of the direction
+    }
+    EXPECT_EQ(optimizer.updates(), 20u) << scale;
+    EXPECT_NEAR(optimizer.parameters().stableNorm() / (scale * unit_norm), 1.0, tolerance) << scale;
+    EXPECT_NEAR(wpg::SymmetricStroke().waveform(optimizer.parameters()).amplitude(), 0.03, 1e-16);
+  }
+}
+
 TEST(StrokeLearning, DefaultsReachNinetyFivePercentOfTheOptimumWithin400Trials) {
   const auto optimum = wpg::testing::recorded("optimum");
   int converged = 0;

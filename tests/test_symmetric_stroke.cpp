@@ -116,17 +116,26 @@ TEST(SymmetricStroke, FixedNormKeepsTheUpdateOnTheSphere) {
   EXPECT_LT(objective(fixed.parameters()), start);
 }
 
-TEST(SymmetricStroke, TinyAndHugeWGiveTheSameStroke) {
-  // Only the direction of w matters; A / peak must not overflow for a tiny w (or vanish for a
-  // huge one) on the way.
-  const wpg::Vector<5> w = wpg::SymmetricStroke::triangle();
-  const auto reference = kStroke.waveform(w);
-  for (double scale : {1e-310, 1e-300, 1e300}) {
-    const auto z = kStroke.waveform(scale * w);
-    EXPECT_NEAR(z.amplitude(), 0.04, 1e-16) << scale;
-    for (int k = 0; k < 50; ++k) {
-      const double t = 1.25 * k / 50.0;
-      EXPECT_NEAR(z(t), reference(t), 1e-15) << scale << " at t = " << t;
+TEST(SymmetricStroke, TinyAndHugeWGiveTheSameStrokeAndPeak) {
+  // Only the direction of w matters, so at every scale of w from 1e-300 to 1e300 the stroke is
+  // the one of scale 1 and its played peak is the amplitude, 0.04 m. A / peak must not overflow
+  // for a tiny w (or vanish for a huge one), and the spline's peak must be found at every scale:
+  // the smoothed square's peak is an interior one that was missed beyond |w| ~ 1e153 and below
+  // ~1e-200, which played it 1.2 % over the amplitude.
+  for (const wpg::Vector<5>& w : {wpg::SymmetricStroke::square(), wpg::SymmetricStroke::sine(),
+                                  wpg::SymmetricStroke::triangle()}) {
+    const auto reference = kStroke.waveform(w);
+    for (int exponent = -300; exponent <= 300; ++exponent) {
+      const double scale = std::pow(10.0, exponent);
+      const auto z = kStroke.waveform(scale * w);
+      ASSERT_NEAR(z.amplitude(), 0.04, 1e-16) << w.transpose() << " at scale " << scale;
+      double played_peak = 0.0;
+      for (int k = 0; k < 500; ++k) {
+        const double t = 1.25 * k / 500.0;
+        played_peak = std::max(played_peak, std::abs(z(t)));
+        ASSERT_NEAR(z(t), reference(t), 1e-15) << scale << " at t = " << t;
+      }
+      EXPECT_LE(played_peak, 0.04 + 1e-16) << scale;
     }
   }
 }

@@ -16,4 +16,17 @@ using Index = Eigen::Index;
 
 inline constexpr int Dynamic = Eigen::Dynamic;
 
+namespace detail {
+
+/// The Euclidean norm |v| at any finite scale. v.norm() sums the squares, which overflows beyond
+/// |v| ~ 1e154 and loses bits to underflow below ~1e-154; there (outside 2^-450 .. 2^450) this
+/// takes Eigen's stableNorm() instead, and everywhere else norm(), bit for bit.
+template <class Derived>
+double safe_norm(const Eigen::MatrixBase<Derived>& v) {
+  const double norm = v.norm();
+  return norm >= 0x1p-450 && norm <= 0x1p450 ? norm : v.stableNorm();
+}
+
+}  // namespace detail
+
 }  // namespace wpg

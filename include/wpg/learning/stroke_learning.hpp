@@ -49,15 +49,17 @@ struct StrokeLearningParams {
   WeightPerturbationParams<5> update(const SymmetricStroke::Parameters& w0) const {
     validate();
     detail::require_all_finite("StrokeLearningParams", "w0", w0);
-    if (!(w0.norm() > 0.0))
+    if (!(detail::safe_norm(w0) > 0.0))
       detail::fail("StrokeLearningParams", "w0", "non-zero (only its direction is a stroke)", 0.0);
-    return {.learning_rate = learning_rate, .goal = Goal::maximize, .fixed_norm = w0.norm()};
+    return {.learning_rate = learning_rate,
+            .goal = Goal::maximize,
+            .fixed_norm = detail::safe_norm(w0)};
   }
 
   /// The shell of radius radius_fraction |w0|.
   ShellSampler<5> shell_sampler(const SymmetricStroke::Parameters& w0) const {
     (void)update(w0);  // names a bad setting before the sampler does
-    return ShellSampler<5>(radius_fraction * w0.norm());
+    return ShellSampler<5>(radius_fraction * detail::safe_norm(w0));
   }
 
   /// The Gaussian of sigma sigma_fraction |w0| (by default of the shell's RMS magnitude).
@@ -65,7 +67,7 @@ struct StrokeLearningParams {
     (void)update(w0);
     const double fraction =
         sigma_fraction > 0.0 ? sigma_fraction : radius_fraction / std::sqrt(5.0);
-    return GaussianSampler<5>(fraction * w0.norm());
+    return GaussianSampler<5>(fraction * detail::safe_norm(w0));
   }
 
   /// WP from w0 with these settings, any sampler and any baseline.

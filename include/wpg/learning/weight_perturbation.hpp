@@ -118,9 +118,10 @@ class WeightPerturbation {
     m_params.validate(m_w.size());
     detail::require_all_finite(kWho, "w0", m_w);
     if (m_params.fixed_norm > 0.0) {
-      if (m_w.norm() == 0.0)
+      const double norm = detail::safe_norm(m_w);
+      if (norm == 0.0)
         detail::fail(kWho, "w0 norm", "> 0 when fixed_norm is set", 0.0);
-      m_w *= m_params.fixed_norm / m_w.norm();
+      m_w *= m_params.fixed_norm / norm;
     }
     if (const Index i = first_out_of_bounds(m_w); i >= 0)
       detail::fail(kWho, "w0[" + std::to_string(i) + "]", "within the bounds", m_w(i));
@@ -298,9 +299,7 @@ class WeightPerturbation {
     if (!w.allFinite())
       return false;
     if (m_params.fixed_norm > 0.0) {
-      double norm = w.norm();
-      if (std::isinf(norm))
-        norm = w.stableNorm();  // |w| beyond ~1e154 overflows the sum of squares
+      const double norm = detail::safe_norm(w);
       if (!(norm > 0.0))
         return false;
       w *= m_params.fixed_norm / norm;

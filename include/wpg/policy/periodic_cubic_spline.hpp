@@ -123,11 +123,18 @@ class PeriodicCubicSpline {
   }
 
   /// Real roots of p x^2 + q x + r = 0 (degenerating to the linear case); returns their count.
+  /// The coefficients are first divided by the power of two nearest their largest magnitude, so
+  /// that q^2 - 4pr neither overflows nor underflows at any scale, and the roots keep exactly the
+  /// bits they would have without the scaling.
   static int quadratic_roots(double p, double q, double r, double* roots) noexcept {
     const double scale = std::max({std::abs(p), std::abs(q), std::abs(r)});
     if (scale == 0.0)
       return 0;
-    if (std::abs(p) <= 1e-14 * scale) {
+    const int exponent = std::ilogb(scale);
+    p = std::scalbn(p, -exponent);
+    q = std::scalbn(q, -exponent);
+    r = std::scalbn(r, -exponent);
+    if (std::abs(p) <= 1e-14 * std::scalbn(scale, -exponent)) {
       if (q == 0.0)
         return 0;
       roots[0] = -r / q;
