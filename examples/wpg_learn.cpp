@@ -5,6 +5,7 @@
 // one-flap rewards are noisier (docs/learning.md).
 #include <array>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
+#include <system_error>
 #include <unistd.h>
 #include <vector>
 
@@ -95,17 +97,14 @@ Parameters parse_init(const std::string& init) {
   Parameters w;
   for (int i = 0; i < 5; ++i) {
     const std::string& item = items[static_cast<std::size_t>(i)];
-    try {
-      std::size_t used = 0;
-      w(i) = std::stod(item, &used);
-      if (used != item.size())
-        throw std::invalid_argument(item);
-    } catch (const std::exception&) {
+    // from_chars, not stod: stod refuses a subnormal such as 1e-320 as out of range.
+    const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), w(i));
+    if (error != std::errc{} || end != item.data() + item.size()) {
       throw UsageError("--init: '" + item + "' in '" + init +
                        "' is not a number; expected W1,W2,W3,W4,W5");
     }
   }
-  if (!w.allFinite() || w.norm() == 0.0) {
+  if (!w.allFinite() || (w.array() == 0.0).all()) {
     throw UsageError("--init: the five numbers must be finite and not all zero");
   }
   return w;

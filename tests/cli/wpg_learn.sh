@@ -33,6 +33,11 @@ expect_usage_error "five numbers" --init 1,2,3 --log "$dir/x.csv"
 expect_usage_error "five numbers" --init 1,2,3,4,5, --log "$dir/x.csv"
 expect_usage_error "is not a number" --init 1,2,,4,5 --log "$dir/x.csv"
 expect_usage_error "not all zero" --init 0,0,0,0,0 --log "$dir/x.csv"
+# Only the direction of --init matters, at any finite scale, subnormal numbers included.
+for scale in 1e154 1e300 1e-200 1e-320; do
+  "$learn" --quiet --trials 2 --init "$scale,$scale,$scale,$scale,$scale" \
+    --log "$dir/scale$scale.csv" || fail "--init at the scale $scale was refused"
+done
 expect_usage_error "The following argument was not expected" --no-such-flag
 expect_usage_error "no checkpoint" --resume --log "$dir/none.csv"
 expect_usage_error "expected mock, tcp://HOST:PORT" --rig tcp:/missing-slash --log "$dir/x.csv"
