@@ -124,6 +124,34 @@ TEST(TrialLog, ReadNamesTheLineAndCellOfABadNumber) {
   EXPECT_THROW((void)wpg::TrialLog::read(path), wpg::FormatError);
 }
 
+TEST(TrialLog, ReadRefusesWhatTheLogNeverHolds) {
+  // Each of these was read as a row before: an empty or out-of-range trial number (as trial 0),
+  // a status that is none of TrialStatus's, and a header whose z columns are misnamed.
+  TempDir dir;
+  const auto path = dir.path / "log.csv";
+  const std::string header = wpg::TrialLog::header(1, kSpeed);
+  const auto refused = [&](const std::string& text, std::string_view why) {
+    std::ofstream(path, std::ios::trunc) << text;
+    try {
+      (void)wpg::TrialLog::read(path);
+      ADD_FAILURE() << "read: " << text;
+    } catch (const wpg::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  refused(header + "\n,0.5,0.5,1,0,ok,2,\n", "line 2, trial: '' is not a trial number");
+  refused(header + "\n18446744073709551616,0.5,0.5,1,0,ok,2,\n", "is not a trial number");
+  refused(header + "\n1,0.5,0.5,1,0,done,2,\n", "line 2, status: 'done' is not a trial status");
+  refused("trial,reward,baseline,w1,q1,status,speed_m_s,detail\n", "trial log header");
+  // The largest trial number and every status are still read.
+  std::ofstream(path, std::ios::trunc) << header << "\n18446744073709551615,0.5,0.5,1,0,ok,2,\n"
+                                       << "2,nan,nan,1,0,rig_fault,nan,timeout\n";
+  const auto rows = wpg::TrialLog::read(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].trial, std::numeric_limits<std::uint64_t>::max());
+  EXPECT_EQ(rows[1].status, "rig_fault");
+}
+
 TEST(Checkpoint, SaveReplacesTheFileAndLoadReadsItBack) {
   TempDir dir;
   wpg::Checkpoint checkpoint(dir.path / "run.ckpt");

@@ -3,12 +3,14 @@
 /// checkpoint on resume, and read back by the tools that plot it.
 #pragma once
 
+#include <algorithm>
 #include <cassert>
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <istream>
 #include <span>
 #include <string>
 #include <string_view>
@@ -138,6 +140,11 @@ class TrialLog {
     std::ifstream in(path);
     if (!in)
       throw IoError("cannot read trial log '" + path.string() + "'");
+    return read(in, path.string());
+  }
+
+  /// Reads a whole log from `in`, as read(path) does from a file; messages call it `name`.
+  static std::vector<Row> read(std::istream& in, const std::string& name) {
     std::string header_line, line;
     std::getline(in, header_line);
     const std::vector<std::string_view> names = split(header_line);  // views into header_line
@@ -146,15 +153,18 @@ class TrialLog {
            names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
       ++dimension;
     const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension);
-    if (names.size() < fixed || names[0] != "trial" || names.back() != "detail" ||
-        names[fixed - 2] != "status") {
-      throw FormatError("'" + path.string() + "' does not start with a trial log header");
+    // The header of `dimension` parameters, with the names between status and detail as the
+    // reward's diagnostics, and nothing else.
+    if (names.size() < fixed ||
+        header_line !=
+            header(dimension, std::span(names).subspan(fixed - 1, names.size() - fixed))) {
+      throw FormatError("'" + name + "' does not start with a trial log header");
     }
     std::vector<Row> rows;
     for (std::size_t number = 2; std::getline(in, line); ++number) {
       const std::vector<std::string_view> cells = split(line);
       const auto where = [&](std::size_t cell) {
-        return "trial log '" + path.string() + "', line " + std::to_string(number) + ", " +
+        return "trial log '" + name + "', line " + std::to_string(number) + ", " +
                std::string(names[std::min(cell, names.size() - 1)]);
       };
       if (cells.size() != names.size()) {
@@ -171,8 +181,9 @@ class TrialLog {
       };
       Row& row = rows.emplace_back();
       const std::string_view trial = cells[0];
-      if (std::from_chars(trial.data(), trial.data() + trial.size(), row.trial).ptr !=
-          trial.data() + trial.size())
+      const auto [trial_end, trial_error] =
+          std::from_chars(trial.data(), trial.data() + trial.size(), row.trial);
+      if (trial_error != std::errc{} || trial_end != trial.data() + trial.size())
         throw FormatError(where(0) + ": '" + std::string(trial) + "' is not a trial number");
       row.reward = number_at(1);
       row.baseline = number_at(2);
@@ -183,6 +194,11 @@ class TrialLog {
         row.z(i) = number_at(3 + static_cast<std::size_t>(dimension + i));
       }
       row.status = cells[fixed - 2];
+      if (row.status != to_string(TrialStatus::ok) &&
+          row.status != to_string(TrialStatus::rejected) &&
+          row.status != to_string(TrialStatus::invalid_measurement) &&
+          row.status != to_string(TrialStatus::rig_fault))
+        throw FormatError(where(fixed - 2) + ": '" + row.status + "' is not a trial status");
       for (std::size_t i = fixed - 1; i + 1 < cells.size(); ++i)
         row.diagnostics.push_back(number_at(i));
       row.detail = cells.back();
