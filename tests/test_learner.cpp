@@ -108,6 +108,37 @@ TEST(Learner, ResumedRunIsBitIdenticalToAnUninterruptedOne) {
   EXPECT_EQ(resumed.optimizer().parameters(), uninterrupted.optimizer().parameters());
 }
 
+TEST(Learner, StateSavedAsTextLoadsIntoAFreshLearnerAndCorruptTextChangesNothing) {
+  const wpg::LearnerParams params{.trials = 20, .config = "state-config"};
+  AnalyticRig rig_a;
+  Learner original(rig_a, kStroke, make_optimizer(), params);
+  original.run([](const wpg::TrialResult& r) { return r.trial < 7; });
+  std::ostringstream saved;
+  original.save_state(saved);
+
+  AnalyticRig rig_b;
+  Learner restored(rig_b, kStroke, make_optimizer(), params);
+  std::ostringstream fresh;
+  restored.save_state(fresh);
+  std::istringstream torn(saved.str().substr(0, saved.str().size() / 2));
+  EXPECT_THROW(restored.load_state(torn), wpg::FormatError);
+  std::ostringstream after_refusal;
+  restored.save_state(after_refusal);
+  EXPECT_EQ(after_refusal.str(), fresh.str());
+
+  std::istringstream text(saved.str());
+  restored.load_state(text);
+  EXPECT_EQ(restored.trials_done(), 7u);
+  EXPECT_EQ(restored.optimizer().parameters(), original.optimizer().parameters());
+  std::ostringstream again;
+  restored.save_state(again);
+  EXPECT_EQ(again.str(), saved.str());
+  // Both go on from there with the same candidates.
+  restored.run();
+  original.run();
+  EXPECT_EQ(restored.optimizer().parameters(), original.optimizer().parameters());
+}
+
 TEST(Learner, RefusesToResumeADifferentRunOrClobberALog) {
   TempDir dir;
   AnalyticRig rig;
