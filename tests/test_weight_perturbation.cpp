@@ -289,6 +289,35 @@ TEST(WeightPerturbation, LoadRejectsAStateThatIsWellFormedButImpossible) {
   EXPECT_THROW(pairs.load(nan_mirror), wpg::FormatError);
 }
 
+TEST(WeightPerturbation, AStoredSizeThatIsNotTheObjectsIsRefusedBeforeAnythingIsAllocated) {
+  // A dynamic-dimension state once resized its vectors to whatever the text claimed (up to 2^24
+  // entries, 128 MB each) before finding the entries missing: 43 bytes of text took 18 s in the
+  // fuzzer. The stored size must now be the object's own.
+  using Dynamic = wpg::GaussianWeightPerturbation<wpg::Dynamic>;
+  Dynamic wp(Eigen::Vector3d(1.0, 2.0, 3.0), wpg::GaussianSampler<>(3, 0.1));
+  const std::string good = saved(wp);
+  using Mirrored = wpg::WeightPerturbation<wpg::Antithetic<wpg::GaussianSampler<>>>;
+  Mirrored pairs(Eigen::Vector3d(1.0, 2.0, 3.0), wpg::Antithetic(wpg::GaussianSampler<>(3, 0.1)));
+  const std::string good_pairs = saved(pairs);
+  for (const char* claim : {"16777216", "4"}) {
+    std::istringstream huge(with_line(good, "z", std::string("z ") + claim + " 0 0 0"));
+    try {
+      wp.load(huge);
+      ADD_FAILURE() << "a state of " << claim << " entries was loaded";
+    } catch (const wpg::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("'z' has " + std::string(claim) +
+                                           " entries but this object has dimension 3"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(saved(wp), good);
+    std::istringstream mirror(
+        with_line(good_pairs, "antithetic.last", std::string("antithetic.last ") + claim));
+    EXPECT_THROW(pairs.load(mirror), wpg::FormatError);
+    EXPECT_EQ(saved(pairs), good_pairs);
+  }
+}
+
 TEST(WeightPerturbation, AHugeFiniteValueStillGivesAFiniteUpdate) {
   // With J - b = 1e308 the squared norms overflow, but the cap and the normalisation must hold.
   wpg::Rng rng(13);

@@ -118,23 +118,15 @@ void write_vector(std::ostream& os, std::string_view key, const Eigen::MatrixBas
   os << '\n';
 }
 
-/// Reads a vector written by write_vector. A fixed-size target requires the stored size to match;
-/// a dynamic one is resized.
+/// Reads a vector written by write_vector into `v`, whose size the stored one must equal (a
+/// dynamic `v` is sized by its owner beforehand): the text never decides what is allocated.
 template <int N>
 void read_vector(std::istream& is, std::string_view key, Vector<N>& v) {
   expect_key(is, key);
   const std::uint64_t n = read_count(is, key);
-  if constexpr (N != Dynamic) {
-    if (n != static_cast<std::uint64_t>(N)) {
-      throw FormatError("state: '" + std::string(key) + "' has " + std::to_string(n) +
-                        " entries but this object has dimension " + std::to_string(N));
-    }
-  } else {
-    if (n > (std::uint64_t{1} << 24)) {
-      throw FormatError("state: '" + std::string(key) + "' claims " + std::to_string(n) +
-                        " entries, more than any wpg object holds");
-    }
-    v.resize(static_cast<Index>(n));
+  if (n != static_cast<std::uint64_t>(v.size())) {
+    throw FormatError("state: '" + std::string(key) + "' has " + std::to_string(n) +
+                      " entries but this object has dimension " + std::to_string(v.size()));
   }
   for (Index i = 0; i < v.size(); ++i)
     v(i) = read_double(is, key);

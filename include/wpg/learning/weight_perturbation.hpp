@@ -268,10 +268,9 @@ class WeightPerturbation {
     const bool center_fits =
         B::evaluates_center ||
         (pending != static_cast<std::uint64_t>(Pending::center) && center_done == 0);
-    if (next.m_w.size() != m_w.size() || next.m_z.size() != m_w.size() ||
-        next.m_step.size() != m_w.size() || pending > 2 || center_done > 1 || !center_fits ||
-        !next.m_w.allFinite() || !next.m_z.allFinite() || !next.m_step.allFinite() ||
-        !std::isfinite(next.m_last_baseline) || first_out_of_bounds(next.m_w) >= 0) {
+    if (pending > 2 || center_done > 1 || !center_fits || !next.m_w.allFinite() ||
+        !next.m_z.allFinite() || !next.m_step.allFinite() || !std::isfinite(next.m_last_baseline) ||
+        first_out_of_bounds(next.m_w) >= 0) {
       throw FormatError("state: wpg.weight_perturbation holds values that do not fit this object");
     }
     next.m_pending = static_cast<Pending>(pending);

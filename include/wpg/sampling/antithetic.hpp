@@ -65,9 +65,9 @@ class Antithetic {
     S inner = m_inner;
     inner.load(is);
     const auto pending = detail::read_count_field(is, "antithetic.mirror_pending");
-    Vector<Dim> last;
+    Vector<Dim> last = m_last;
     detail::read_vector(is, "antithetic.last", last);
-    if (pending > 1 || last.size() != dim() || !last.allFinite()) {
+    if (pending > 1 || !last.allFinite()) {
       throw FormatError("state: antithetic sampler state does not match this sampler");
     }
     m_inner = std::move(inner);
