@@ -5,8 +5,8 @@
 # Usage: scripts/run-fuzz.sh [SECONDS] (default 60): the protocol fuzzer gets a third of SECONDS,
 # the five loaders share the rest equally (at least 2 s each). Each target keeps its corpus in
 # build/fuzz/corpus/<target>, seeded by the loaders from real saved states on the first run.
-# Exits non-zero on any finding; the crashing input is left in build/fuzz/ as
-# <target>-crash-<hash> (or -leak-, -timeout-, -oom-).
+# Exits non-zero on any finding (an input that takes over 10 s counts); the input is left in
+# build/fuzz/ as <target>-crash-<hash> (or -leak-, -timeout-, -oom-).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -22,7 +22,7 @@ run() {  # run TARGET SECONDS [libFuzzer flags...]
   shift 2
   mkdir -p "corpus/$target"
   echo "run-fuzz: $target for $time s"
-  "./tests/fuzz/$target" -max_total_time="$time" -print_final_stats=1 \
+  "./tests/fuzz/$target" -max_total_time="$time" -timeout=10 -print_final_stats=1 \
     -artifact_prefix="./$target-" "$@" "corpus/$target"
 }
 protocol=$((seconds / 3))
