@@ -114,24 +114,24 @@ TEST(Learner, StateSavedAsTextLoadsIntoAFreshLearnerAndCorruptTextChangesNothing
   Learner original(rig_a, kStroke, make_optimizer(), params);
   original.run([](const wpg::TrialResult& r) { return r.trial < 7; });
   std::ostringstream saved;
-  original.save_state(saved);
+  original.save(saved);
 
   AnalyticRig rig_b;
   Learner restored(rig_b, kStroke, make_optimizer(), params);
   std::ostringstream fresh;
-  restored.save_state(fresh);
+  restored.save(fresh);
   std::istringstream torn(saved.str().substr(0, saved.str().size() / 2));
-  EXPECT_THROW(restored.load_state(torn), wpg::FormatError);
+  EXPECT_THROW(restored.restore(torn), wpg::FormatError);
   std::ostringstream after_refusal;
-  restored.save_state(after_refusal);
+  restored.save(after_refusal);
   EXPECT_EQ(after_refusal.str(), fresh.str());
 
   std::istringstream text(saved.str());
-  restored.load_state(text);
+  restored.restore(text);
   EXPECT_EQ(restored.trials_done(), 7u);
   EXPECT_EQ(restored.optimizer().parameters(), original.optimizer().parameters());
   std::ostringstream again;
-  restored.save_state(again);
+  restored.save(again);
   EXPECT_EQ(again.str(), saved.str());
   // Both go on from there with the same candidates.
   restored.run();

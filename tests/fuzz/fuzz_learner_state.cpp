@@ -1,4 +1,4 @@
-// libFuzzer target for the checkpoint's body: Learner::load_state() of a learner of the stroke on
+// libFuzzer target for the checkpoint's body: Learner::restore() of a learner of the stroke on
 // MockPlate, which reads the trial count, the fault streak, the generator, the optimiser's state
 // and the plate's (the format line and whatever wraps it are Checkpoint's). See fuzz_loader.hpp
 // for the property.
@@ -28,12 +28,12 @@ struct Run {
 
 std::string save_learner(const StrokeLearner& learner) {
   std::ostringstream os;
-  learner.save_state(os);
+  learner.save(os);
   return os.str();
 }
 
 void load_learner(StrokeLearner& learner, std::istream& is) {
-  learner.load_state(is);
+  learner.restore(is);
 }
 
 }  // namespace

@@ -136,8 +136,7 @@ class Learner {
   void resume() {
     if (!m_checkpoint)
       throw LogicError("Learner::resume: no checkpoint; call set_checkpoint() first");
-    m_checkpoint->load(
-        [this](std::istream& is, const std::string& where) { load_state(is, where); });
+    m_checkpoint->load([this](std::istream& is, const std::string& where) { restore(is, where); });
     m_resumed = true;
   }
 
@@ -195,61 +194,6 @@ class Learner {
   /// The header row of this learner's trial log (TrialLog::header()).
   const std::string& log_header() const noexcept { return m_log.header(); }
 
-  /// Writes the learner's whole state as exact text: its configuration line, the trials done,
-  /// the fault streak, the generator, the optimiser's state and, for a CheckpointableRig, the
-  /// rig's. This is the checkpoint's body; resume() reads it back from there.
-  void save_state(std::ostream& os) const {
-    os << "config " << m_params.config << '\n';
-    detail::write_count(os, "trial", m_trial);
-    detail::write_count(os, "consecutive_faults", static_cast<std::uint64_t>(m_consecutive_faults));
-    os << "rng " << m_rng << '\n';
-    m_optimizer.save(os);
-    if constexpr (CheckpointableRig<Rig>) {
-      os << "rig 1\n";
-      m_rig.save(os);
-    } else {
-      os << "rig 0\n";
-    }
-  }
-
-  /// Restores a state written by save_state() of a learner with the same configuration. Throws
-  /// FormatError, naming `where`, for corrupt text or a state of another configuration; the
-  /// learner and its rig are then unchanged.
-  void load_state(std::istream& is, const std::string& where = "learner state") {
-    detail::expect_key(is, "config");
-    std::string config;
-    is.get();  // the space after the key
-    std::getline(is, config);
-    if (config != m_params.config) {
-      throw FormatError(where + " was written by a run configured as '" + config + "', not '" +
-                        m_params.config +
-                        "'; resume with the same settings or start a new checkpoint");
-    }
-    const std::uint64_t trial = detail::read_count_field(is, "trial");
-    const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
-    if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
-      throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
-    detail::expect_key(is, "rng");
-    Rng rng;
-    if (!(is >> rng))
-      throw FormatError(where + " holds a corrupt generator state");
-    O optimizer = m_optimizer;
-    optimizer.load(is);
-    const std::uint64_t has_rig = detail::read_count_field(is, "rig");
-    if constexpr (CheckpointableRig<Rig>) {
-      if (has_rig != 1)
-        throw FormatError(where + " holds no rig state for this rig");
-      m_rig.load(is);
-    } else {
-      if (has_rig != 0)
-        throw FormatError(where + " holds the state of a different rig");
-    }
-    m_trial = trial;
-    m_consecutive_faults = static_cast<int>(faults);
-    m_rng = rng;
-    m_optimizer = std::move(optimizer);
-  }
-
  private:
   static LearnerParams validated(LearnerParams params) {
     params.validate();
@@ -278,7 +222,7 @@ class Learner {
     if (m_log.is_open())
       m_log.append(r);
     if (m_checkpoint)
-      m_checkpoint->save([this](std::ostream& os) { save_state(os); });
+      m_checkpoint->save([this](std::ostream& os) { save(os); });
     return stops;
   }
 
@@ -365,6 +309,64 @@ class Learner {
       m_log.create(m_log_path, m_overwrite_log);
   }
 
+  // The state as text is public, for stores other than the checkpoint file.
+ public:
+  /// Writes the learner's whole state as exact text: its configuration line, the trials done,
+  /// the fault streak, the generator, the optimiser's state and, for a CheckpointableRig, the
+  /// rig's. This is the checkpoint's body; resume() reads it back from there.
+  void save(std::ostream& os) const {
+    os << "config " << m_params.config << '\n';
+    detail::write_count(os, "trial", m_trial);
+    detail::write_count(os, "consecutive_faults", static_cast<std::uint64_t>(m_consecutive_faults));
+    os << "rng " << m_rng << '\n';
+    m_optimizer.save(os);
+    if constexpr (CheckpointableRig<Rig>) {
+      os << "rig 1\n";
+      m_rig.save(os);
+    } else {
+      os << "rig 0\n";
+    }
+  }
+
+  /// Restores a state written by save() of a learner with the same configuration. Throws
+  /// FormatError, naming `where`, for corrupt text or a state of another configuration; the
+  /// learner and its rig are then unchanged.
+  void restore(std::istream& is, const std::string& where = "learner state") {
+    detail::expect_key(is, "config");
+    std::string config;
+    is.get();  // the space after the key
+    std::getline(is, config);
+    if (config != m_params.config) {
+      throw FormatError(where + " was written by a run configured as '" + config + "', not '" +
+                        m_params.config +
+                        "'; resume with the same settings or start a new checkpoint");
+    }
+    const std::uint64_t trial = detail::read_count_field(is, "trial");
+    const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
+    if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
+      throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
+    detail::expect_key(is, "rng");
+    Rng rng;
+    if (!(is >> rng))
+      throw FormatError(where + " holds a corrupt generator state");
+    O optimizer = m_optimizer;
+    optimizer.load(is);
+    const std::uint64_t has_rig = detail::read_count_field(is, "rig");
+    if constexpr (CheckpointableRig<Rig>) {
+      if (has_rig != 1)
+        throw FormatError(where + " holds no rig state for this rig");
+      m_rig.load(is);
+    } else {
+      if (has_rig != 0)
+        throw FormatError(where + " holds the state of a different rig");
+    }
+    m_trial = trial;
+    m_consecutive_faults = static_cast<int>(faults);
+    m_rng = rng;
+    m_optimizer = std::move(optimizer);
+  }
+
+ private:
   Rig& m_rig;
   P m_policy;
   R m_reward;
