@@ -309,6 +309,11 @@ class Learner {
       m_log.create(m_log_path, m_overwrite_log);
   }
 
+  // The state as text is public, for stores other than the checkpoint file.
+ public:
+  /// Writes the learner's whole state as exact text: its configuration line, the trials done,
+  /// the fault streak, the generator, the optimiser's state and, for a CheckpointableRig, the
+  /// rig's. This is the checkpoint's body; resume() reads it back from there.
   void save(std::ostream& os) const {
     os << "config " << m_params.config << '\n';
     detail::write_count(os, "trial", m_trial);
@@ -323,7 +328,10 @@ class Learner {
     }
   }
 
-  void restore(std::istream& is, const std::string& where) {
+  /// Restores a state written by save() of a learner with the same configuration. Throws
+  /// FormatError, naming `where`, for corrupt text or a state of another configuration; the
+  /// learner and its rig are then unchanged.
+  void restore(std::istream& is, const std::string& where = "learner state") {
     detail::expect_key(is, "config");
     std::string config;
     is.get();  // the space after the key
@@ -358,6 +366,7 @@ class Learner {
     m_optimizer = std::move(optimizer);
   }
 
+ private:
   Rig& m_rig;
   P m_policy;
   R m_reward;
