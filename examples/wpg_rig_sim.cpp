@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   wpg::RigEmulatorParams p;
   app.add_option("--listen", listen,
-                 "tcp://HOST:PORT (HOST required, e.g. tcp://127.0.0.1:0; PORT 0 picks one) "
+                 "tcp://HOST:PORT (HOST required, e.g. tcp://127.0.0.1:0 or tcp://[::1]:0; PORT 0 "
+                 "picks one) "
                  "or pty")
       ->capture_default_str();
   app.add_option("--seed", seed, "seeds the plate as wpg-learn --seed N seeds its own")

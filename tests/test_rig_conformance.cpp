@@ -630,8 +630,14 @@ TEST(RigAddress, ParsesTcpAndSerialAndRejectsTheRestWithTheAcceptedForms) {
   EXPECT_EQ(serial.host_or_path, "/dev/ttyUSB0");
   EXPECT_EQ(serial.baud, 921600);
   EXPECT_EQ(wpg::parse_rig_address("serial:/dev/pts/3").baud, 115200);
+  const auto ipv6 = wpg::parse_rig_address("tcp://[::1]:5555");  // the brackets are not the host
+  EXPECT_EQ(ipv6.kind, wpg::RigAddress::Kind::tcp);
+  EXPECT_EQ(ipv6.host_or_path, "::1");
+  EXPECT_EQ(ipv6.port, 5555);
+  EXPECT_EQ(wpg::parse_rig_address("tcp://[fe80::1%eth0]:0").host_or_path, "fe80::1%eth0");
   for (const char* bad :
-       {"udp://x:1", "tcp://host", "tcp://:80", "tcp://h:99999", "serial:", "serial:/dev/x@fast"}) {
+       {"udp://x:1", "tcp://host", "tcp://:80", "tcp://h:99999", "serial:", "serial:/dev/x@fast",
+        "tcp://::1:80", "tcp://[::1]", "tcp://[]:80", "tcp://[::1:80", "tcp://[::1]80"}) {
     try {
       (void)wpg::parse_rig_address(bad);
       ADD_FAILURE() << bad;

@@ -1,6 +1,6 @@
 // The byte transports of the rig protocol: a descriptor handed to a Transport is owned even when
-// the constructor throws, a failed listener leaks no descriptor, and a signal during a TCP connect
-// neither ends the wait early nor garbles the reason.
+// the constructor throws, a failed listener leaks no descriptor, a signal during a TCP connect
+// neither ends the wait early nor garbles the reason, and an IPv6 literal works in brackets.
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -125,6 +125,16 @@ TEST(ConnectTcp, ASignalDuringTheConnectWaitsOutTheTimeoutAndReportsIt) {
   EXPECT_NE(what.find(std::strerror(ETIMEDOUT)), std::string::npos) << what;
   EXPECT_GE(waited, 0.095);  // the whole timeout, not up to the first signal
   EXPECT_LT(waited, 1.0);
+}
+
+TEST(ConnectTcp, ABracketedIpv6LiteralIsAnAddressBothWays) {
+  wpg::TcpListener listener(0, "::1");
+  const std::string address = listener.address();
+  EXPECT_EQ(address, "tcp://[::1]:" + std::to_string(listener.port()));
+  const wpg::Transport client = wpg::open_transport(address, std::chrono::milliseconds(1000));
+  EXPECT_TRUE(client.is_open());
+  EXPECT_EQ(client.name(), address);
+  EXPECT_TRUE(listener.accept(Clock::now() + std::chrono::seconds(1)).is_open());
 }
 
 }  // namespace

@@ -52,6 +52,13 @@ inline AddrInfoList resolve(const std::string& host, std::uint16_t port, const a
   return AddrInfoList(found);
 }
 
+/// `tcp://HOST:PORT`, with an IPv6 literal in brackets (`tcp://[::1]:PORT`), as
+/// parse_rig_address() reads it back.
+inline std::string tcp_address(const std::string& host, std::uint16_t port) {
+  const bool ipv6 = host.find(':') != std::string::npos;
+  return "tcp://" + (ipv6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
 }  // namespace detail
 
 /// Result of a transport read or write.
@@ -183,7 +190,7 @@ class Transport {
 /// naming the address and the reason.
 inline Transport connect_tcp(const std::string& host, std::uint16_t port,
                              std::chrono::milliseconds timeout) {
-  const std::string where = "tcp://" + host + ":" + std::to_string(port);
+  const std::string where = detail::tcp_address(host, port);
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_STREAM;
@@ -288,7 +295,8 @@ inline Transport open_serial(const std::string& path, long baud = 115200) {
   return t;
 }
 
-/// A parsed rig address: `tcp://HOST:PORT` or `serial:PATH[@BAUD]`.
+/// A parsed rig address: `tcp://HOST:PORT` (an IPv6 literal in brackets, `tcp://[::1]:PORT`;
+/// `host_or_path` holds it without them) or `serial:PATH[@BAUD]`.
 struct RigAddress {
   enum class Kind { tcp, serial } kind = Kind::tcp;
   std::string host_or_path;
@@ -296,7 +304,7 @@ struct RigAddress {
   long baud = 115200;
 };
 
-/// Parses a rig address; throws InvalidArgument saying which forms are accepted.
+/// Parses a rig address (see RigAddress); throws InvalidArgument saying which forms are accepted.
 inline RigAddress parse_rig_address(std::string_view text) {
   const auto bad = [&](const char* why) {
     detail::fail("rig address", "'" + std::string(text) + "'",
@@ -318,12 +326,18 @@ inline RigAddress parse_rig_address(std::string_view text) {
   };
   if (text.starts_with("tcp://")) {
     const std::string_view rest = text.substr(6);
-    const auto colon = rest.rfind(':');
-    if (colon == std::string_view::npos || colon == 0)
-      bad("missing HOST or :PORT");
+    const bool bracketed = rest.starts_with('[');  // an IPv6 literal
+    const std::size_t open = bracketed ? 1 : 0;    // the bracket on either side of HOST
+    const auto colon = bracketed ? rest.find("]:") : rest.rfind(':');
+    if (colon == std::string_view::npos || colon <= open)
+      bad(bracketed ? "missing [HOST] or :PORT" : "missing HOST or :PORT");
+    const std::string_view host = rest.substr(open, colon - open);
+    if (!bracketed && host.find(':') != std::string_view::npos)
+      bad("an IPv6 address goes in brackets: tcp://[::1]:PORT");
     a.kind = RigAddress::Kind::tcp;
-    a.host_or_path = std::string(rest.substr(0, colon));
-    a.port = static_cast<std::uint16_t>(number(rest.substr(colon + 1), 0, 65535));
+    a.host_or_path = std::string(host);
+    const std::size_t port_at = colon + open + 1;
+    a.port = static_cast<std::uint16_t>(number(rest.substr(port_at), 0, 65535));
   } else if (text.starts_with("serial:")) {
     const std::string_view rest = text.substr(7);
     const auto at = rest.rfind('@');
@@ -355,7 +369,7 @@ class TcpListener {
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_STREAM;
     hints.ai_flags = AI_PASSIVE | AI_NUMERICSERV;
-    const std::string where = "tcp://" + host + ":" + std::to_string(port);
+    const std::string where = detail::tcp_address(host, port);
     const detail::AddrInfoList found = detail::resolve(host, port, hints, where);
     const int fd = ::socket(found->ai_family, found->ai_socktype | SOCK_CLOEXEC, 0);
     if (fd < 0)
@@ -375,7 +389,7 @@ class TcpListener {
 
   std::uint16_t port() const noexcept { return m_port; }
   /// The address a client passes to open_transport().
-  std::string address() const { return "tcp://" + m_host + ":" + std::to_string(m_port); }
+  std::string address() const { return detail::tcp_address(m_host, m_port); }
 
   /// Waits until `deadline` for a client; returns a closed Transport on timeout.
   Transport accept(SteadyClock::time_point deadline) {
