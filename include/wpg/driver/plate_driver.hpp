@@ -53,6 +53,22 @@ struct PlateDriverParams {
   }
 };
 
+/// The most a rig's HelloReply may ask this host to allocate. PlateDriver refuses a rig beyond
+/// them at the hello, naming the field and the limit, before it sizes anything by them. (A
+/// SampleBatch holds at most protocol::kMaxBatchSamples samples and an upload at most
+/// protocol::kMaxTrajectorySamples setpoints: the codec refuses larger counts.)
+struct DriverLimits {
+  /// Highest sample rate [Hz]: every second of a period costs this many setpoints, and every
+  /// recorded second four times as many doubles.
+  static constexpr double max_sample_rate_hz = 100000.0;
+  /// Most setpoints in one period of the rig's longest period, max_period_s * sample_rate_hz:
+  /// the trajectory a learner samples.
+  static constexpr double max_period_samples = protocol::kMaxTrajectorySamples;
+  /// Most periods, settling included, the rig may allow in one run (limits.max_periods): the
+  /// record of a run holds periods * samples per period samples.
+  static constexpr int max_periods = 100000;
+};
+
 /// What the driver saw on the link.
 struct PlateDriverStats {
   std::uint64_t frames_sent = 0;
@@ -79,8 +95,9 @@ struct PlateDriverStats {
 class PlateDriver {
  public:
   /// Handshakes over `transport`. Throws IoError if the rig does not answer within
-  /// connect_timeout_ms, speaks another protocol version, or reports invalid information (a
-  /// RigInfo that fails RigInfo::validate(), or a max_trajectory_samples of 0).
+  /// connect_timeout_ms (whatever it sends meanwhile), speaks another protocol version, reports
+  /// invalid information (a RigInfo that fails RigInfo::validate(), or a max_trajectory_samples
+  /// of 0), or claims more than this host allows (DriverLimits).
   explicit PlateDriver(Transport transport, PlateDriverParams params = {})
       : m_params((params.validate(), params)), m_link(std::move(transport)) {
     handshake();
@@ -181,6 +198,7 @@ class PlateDriver {
     const protocol::Hello hello{protocol::kVersion,
                                 static_cast<std::uint16_t>(m_params.watchdog_ms), nonce};
     const std::uint32_t seq = ++m_seq;
+    const std::uint64_t bad_before = m_link.stats().bad_frames;
     protocol::Frame frame;
     while (Clock::now() < give_up) {
       if (m_link.send(hello, seq, give_up) == IoStatus::closed)
@@ -193,8 +211,11 @@ class PlateDriver {
         if (s == IoStatus::timeout)
           break;
         const auto* reply = std::get_if<protocol::HelloReply>(&frame.message);
-        if (reply == nullptr || reply->nonce != nonce)
+        if (reply == nullptr || reply->nonce != nonce) {
+          if (Clock::now() >= attempt)
+            break;   // a stream of other frames does not extend the attempt
           continue;  // left over from before this connection
+        }
         if (reply->version != protocol::kVersion) {
           throw IoError("rig at " + m_link.transport().name() + " speaks protocol version " +
                         std::to_string(reply->version) + ", this driver version " +
@@ -209,6 +230,7 @@ class PlateDriver {
           throw IoError("rig at " + m_link.transport().name() +
                         " reported invalid information: " + e.what());
         }
+        check_host_limits(reply->info);
         m_info = reply->info;
         m_max_samples = reply->max_trajectory_samples;
         m_held_z_m = reply->snapshot.held_z_m;
@@ -216,8 +238,35 @@ class PlateDriver {
         return;
       }
     }
+    const std::uint64_t bad = m_link.stats().bad_frames - bad_before;
     throw IoError("rig at " + m_link.transport().name() + " did not answer hello within " +
-                  std::to_string(m_params.connect_timeout_ms) + " ms");
+                  std::to_string(m_params.connect_timeout_ms) + " ms" +
+                  (bad == 0 ? std::string()
+                            : "; it sent " + std::to_string(bad) +
+                                  " frames this driver cannot parse (a torn link, or another "
+                                  "protocol version?)"));
+  }
+
+  /// Throws IoError naming the first field of the rig's `info` beyond DriverLimits.
+  void check_host_limits(const RigInfo& info) {
+    const auto refuse = [&](const std::string& claim, const std::string& limit) {
+      throw IoError("rig at " + m_link.transport().name() + " claims " + claim +
+                    ", above this host's limit of " + limit +
+                    "; check the rig's configuration (wpg::DriverLimits)");
+    };
+    using L = DriverLimits;
+    if (info.sample_rate_hz > L::max_sample_rate_hz)
+      refuse("a sample rate of " + detail::to_text(info.sample_rate_hz) + " Hz",
+             detail::to_text(L::max_sample_rate_hz) + " Hz");
+    const double period_samples = info.limits.max_period_s * info.sample_rate_hz;
+    if (period_samples > L::max_period_samples)
+      refuse("a longest period of " + detail::to_text(info.limits.max_period_s) + " s at " +
+                 detail::to_text(info.sample_rate_hz) + " Hz, " + detail::to_text(period_samples) +
+                 " samples per period",
+             detail::to_text(L::max_period_samples) + " samples");
+    if (info.limits.max_periods > L::max_periods)
+      refuse("runs of up to " + std::to_string(info.limits.max_periods) + " periods",
+             std::to_string(L::max_periods) + " periods");
   }
 
   enum class Got { frame, timeout, closed };
@@ -243,6 +292,8 @@ class PlateDriver {
       }
       if (frame.seq <= m_rig_seq) {
         ++m_stats.duplicate_frames;
+        if (Clock::now() >= deadline)
+          return Got::timeout;  // a stream of duplicates does not extend the wait
         continue;
       }
       m_stats.lost_frames += frame.seq - m_rig_seq - 1;
@@ -265,10 +316,12 @@ class PlateDriver {
     return Got::closed;
   }
 
-  /// Processes whatever the rig sent while the host was busy elsewhere.
+  /// Processes whatever the rig sent while the host was busy elsewhere, for at most
+  /// reply_timeout_ms however much it sends.
   void drain() {
     protocol::Frame frame;
-    while (receive(frame, Clock::now()) == Got::frame) {
+    const auto until = Clock::now() + ms(m_params.reply_timeout_ms);
+    while (Clock::now() < until && m_link.readable() && receive(frame, until) == Got::frame) {
     }
   }
 
@@ -288,7 +341,7 @@ class PlateDriver {
       const auto deadline = Clock::now() + ms(m_params.reply_timeout_ms);
       if (m_link.send(message, seq, deadline) == IoStatus::closed)
         lose("the link to the rig failed while sending");
-      for (Got g; !m_lost && (g = receive(frame, deadline)) == Got::frame;) {
+      while (!m_lost && receive(frame, deadline) == Got::frame) {
         if (const auto* a = std::get_if<protocol::Ack>(&frame.message);
             a != nullptr && a->command_seq == seq) {
           reply.kind = Reply::acked;
@@ -300,6 +353,8 @@ class PlateDriver {
           reply.nack = *n;
           return reply;
         }
+        if (Clock::now() >= deadline)
+          break;  // a stream of other frames does not extend the attempt
       }
       if (m_lost) {
         reply.fault = *m_lost;
@@ -352,7 +407,8 @@ class PlateDriver {
     Frame frame;
     for (;;) {
       const auto silence = Clock::now() + ms(m_params.silence_timeout_ms);
-      const Got g = receive(frame, std::min(silence, give_up));
+      const Got g = Clock::now() >= give_up ? Got::timeout  // however much the rig sends
+                                            : receive(frame, std::min(silence, give_up));
       if (g == Got::closed)
         return *m_lost;
       if (g == Got::timeout) {

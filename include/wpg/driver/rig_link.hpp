@@ -27,6 +27,8 @@ class RigLink {
   explicit RigLink(Transport transport) : m_transport(std::move(transport)) {}
 
   Transport& transport() noexcept { return m_transport; }
+  /// True if receive() has bytes to look at without waiting: buffered, or ready on the transport.
+  bool readable() const noexcept { return m_rx_at < m_rx_end || m_transport.readable(); }
   /// The counters; bad_frames includes blocks the decoder discarded.
   LinkStats stats() const noexcept {
     LinkStats s = m_stats;
@@ -51,20 +53,26 @@ class RigLink {
     return write(encode(message, seq), deadline);
   }
 
-  /// Waits until `deadline` for the next valid frame, skipping garbage.
+  /// Waits until `deadline` for the next valid frame, skipping garbage. Bytes already there are
+  /// read even once the deadline has passed (a deadline of now polls), but the deadline is checked
+  /// after every read and every discarded frame: a peer that streams garbage, torn frames or a
+  /// trickle of bytes cannot hold the call past it.
   IoStatus receive(protocol::Frame& frame, SteadyClock::time_point deadline) noexcept {
-    for (;;) {
+    for (bool has_read = false;; has_read = true) {
       while (m_rx_at < m_rx_end) {
         const auto raw = m_decoder.push(m_rx[m_rx_at++]);
         if (raw.empty())
           continue;
-        if (protocol::parse_frame(raw, frame)) {
-          ++m_stats.bad_frames;
-          continue;
+        if (!protocol::parse_frame(raw, frame)) {
+          ++m_stats.frames_received;
+          return IoStatus::ok;
         }
-        ++m_stats.frames_received;
-        return IoStatus::ok;
+        ++m_stats.bad_frames;
+        if (SteadyClock::now() >= deadline)
+          return IoStatus::timeout;
       }
+      if (has_read && SteadyClock::now() >= deadline)
+        return IoStatus::timeout;
       std::size_t got = 0;
       const IoStatus s = m_transport.read_some(m_rx, got, deadline);
       if (s != IoStatus::ok)

@@ -107,6 +107,12 @@ class Transport {
     m_fd = -1;
   }
 
+  /// True if a read would not block: bytes are waiting, or the peer closed or the link failed.
+  bool readable() const noexcept {
+    pollfd p{m_fd, POLLIN, 0};
+    return m_fd >= 0 && ::poll(&p, 1, 0) > 0;
+  }
+
   /// Reads at most out.size() bytes, waiting until `deadline` for the first; `got` receives the
   /// count.
   IoStatus read_some(std::span<std::uint8_t> out, std::size_t& got,
