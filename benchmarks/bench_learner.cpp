@@ -57,7 +57,10 @@ static_assert(wpg::RigInterface<RecordedRig>);
 struct TempDir {
   fs::path path;
   TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "wpg-bench-learner-XXXXXX").string();
+    const char* base = std::getenv("WPG_BENCH_DIR");
+    std::string pattern = ((base != nullptr ? fs::path(base) : fs::temp_directory_path()) /
+                           "wpg-bench-learner-XXXXXX")
+                              .string();
     if (::mkdtemp(pattern.data()) == nullptr)
       std::abort();
     path = pattern;
@@ -81,8 +84,9 @@ void trials(benchmark::State& state, Learner& learner) {
   state.SetItemsProcessed(state.iterations());
 }
 
-wpg::LearnerParams endless() {
-  return {.trials = std::numeric_limits<std::uint64_t>::max()};
+/// Files synced or not (LearnerParams::durable): off unless a benchmark measures the sync.
+wpg::LearnerParams endless(bool durable = false) {
+  return {.trials = std::numeric_limits<std::uint64_t>::max(), .durable = durable};
 }
 
 /// Arg 0: bit 0 = CSV log on, bit 1 = checkpoint on.
@@ -102,6 +106,24 @@ void BM_LearnerTrialOverhead(benchmark::State& state) {
   trials(state, learner);
 }
 BENCHMARK(BM_LearnerTrialOverhead)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
+
+/// The same trial with log and checkpoint, durable (arg 1: fsync of the log row, the checkpoint
+/// and its directory before the next trial, as on a rig) or not (arg 0), in a directory of
+/// $WPG_BENCH_DIR (default: the system's temporary directory), so that the file system measured
+/// can be chosen.
+void BM_LearnerTrialDurable(benchmark::State& state) {
+  const auto w0 = wpg::SymmetricStroke::square();
+  RecordedRig rig;
+  const bool durable = state.range(0) == 1;
+  wpg::Learner learner(rig, wpg::SymmetricStroke(), wpg::StrokeLearningParams{}.shell_optimizer(w0),
+                       endless(durable));
+  const TempDir dir;
+  learner.set_log(dir.path / "log.csv");
+  learner.set_checkpoint(dir.path / "log.csv.ckpt");
+  state.SetLabel(durable ? "durable (fsync)" : "not durable");
+  trials(state, learner);
+}
+BENCHMARK(BM_LearnerTrialDurable)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 /// For scale: a whole one-flap trial on MockPlate (rig simulation included), files on.
 void BM_LearnerTrialOnMockPlate(benchmark::State& state) {

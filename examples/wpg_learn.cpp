@@ -49,6 +49,7 @@ struct Options {
   std::string checkpoint;  // default: <log>.ckpt
   bool resume = false;
   bool overwrite = false;
+  bool durable = false;  // always on with a real rig
   std::string plot_dir;
   std::uint64_t plot_every = 0;  // 0: plot only at the end
   bool quiet = false;
@@ -269,9 +270,14 @@ void run_gnuplot(const fs::path& script) {
   }
 }
 
-/// Writes DIR/waveforms.csv and DIR/plot.gp, and renders DIR/learning_curve.png and
-/// DIR/waveforms.png by running gnuplot on plot.gp, each into NAME.png.tmp first and then renamed
-/// over NAME.png, so that a viewer sees the previous PNG or the new one, never a partial one.
+/// The files --plot DIR writes.
+constexpr std::array<const char*, 4> kPlotFiles{"waveforms.csv", "plot.gp", "learning_curve.png",
+                                                "waveforms.png"};
+
+/// Writes DIR/waveforms.csv and DIR/plot.gp (atomically, wpg::detail::write_file_atomically()),
+/// and renders DIR/learning_curve.png and DIR/waveforms.png by running gnuplot on plot.gp, each
+/// into NAME.png.tmp first (a stale one removed, never followed) and then renamed over NAME.png,
+/// so that a viewer sees the previous PNG or the new one, never a partial one.
 void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
           std::uint64_t trials_done) {
   fs::create_directories(o.plot_dir);
@@ -279,7 +285,7 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
   const auto policy_after = [&](std::uint64_t trial) -> Parameters {
     return trial >= 1 && trial <= rows.size() ? Parameters(rows[trial - 1].w) : w0;
   };
-  std::ofstream csv(fs::path(o.plot_dir) / "waveforms.csv");
+  std::ostringstream csv;
   csv << "label,t,z\n";
   const std::uint64_t middle = std::max<std::uint64_t>(1, trials_done / 2);
   const std::pair<const char*, Parameters> curves[] = {
@@ -291,21 +297,22 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
       csv << label << ',' << wpg::detail::to_text(t) << ',' << wpg::detail::to_text(z(t)) << '\n';
     }
   }
-  csv.close();
+  wpg::detail::write_file_atomically(fs::path(o.plot_dir) / "waveforms.csv", "plot data", csv.str(),
+                                     false);
   const fs::path script = fs::path(o.plot_dir) / "plot.gp";
-  std::ofstream gp(script);
+  std::ostringstream gp;
   gp << "dir = " << gnuplot_quoted(fs::absolute(o.plot_dir).string()) << '\n'
      << "log = " << gnuplot_quoted(fs::absolute(o.log).string()) << '\n'
      << "done = " << trials_done << "\nmiddle = " << middle << "\ntotal = " << o.trials << '\n'
      << kPlotScript;
-  gp.close();
-  if (!csv || !gp)
-    throw std::runtime_error("cannot write the plot data into '" + o.plot_dir + "'");
+  wpg::detail::write_file_atomically(script, "gnuplot script", gp.str(), false);
+  const std::array<fs::path, 2> pngs{fs::path(o.plot_dir) / "learning_curve.png",
+                                     fs::path(o.plot_dir) / "waveforms.png"};
+  for (const fs::path& png : pngs)
+    wpg::detail::remove_stale_temporary(wpg::detail::temporary_path(png), "plot");
   run_gnuplot(fs::absolute(script));  // absolute: a DIR starting with - is not an option
-  for (const char* png : {"learning_curve.png", "waveforms.png"}) {
-    const fs::path path = fs::path(o.plot_dir) / png;
-    fs::rename(fs::path(path) += ".tmp", path);  // atomic: the same directory
-  }
+  for (const fs::path& png : pngs)    // atomic: the same directory
+    wpg::detail::rename_written_temporary(wpg::detail::temporary_path(png), png, "plot");
 }
 
 template <class Rig, class Optimizer>
@@ -316,7 +323,10 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
                         .periods_per_trial = o.periods_per_trial,
                         .settling_periods = o.settling_periods,
                         .seed = o.seed,
+                        .durable = o.durable || o.rig != "mock",
                         .config = o.fingerprint()});
+  for (const auto& file : {o.log, o.checkpoint})  // once the settings are known to be valid
+    fs::create_directories(fs::absolute(file).parent_path());
   learner.set_log(o.log, o.overwrite);
   learner.set_checkpoint(o.checkpoint);
   if (o.resume)
@@ -393,6 +403,36 @@ int learn_on(Rig& rig, const Options& o) {
   return with_baseline(settings.gaussian_sampler(w0));
 }
 
+/// Refuses outputs that share a path or are not regular files, and existing plots that neither
+/// --overwrite nor --resume allows replacing; before any file is touched.
+void check_outputs(const Options& o) {
+  using wpg::detail::temporary_path;
+  std::vector<wpg::detail::OutputName> outputs{
+      {"--log", o.log},
+      {"the --log's temporary file", temporary_path(o.log)},
+      {"--checkpoint", o.checkpoint},
+      {"the --checkpoint's temporary file", temporary_path(o.checkpoint)}};
+  if (!o.plot_dir.empty()) {
+    for (const char* name : kPlotFiles) {
+      const fs::path file = fs::path(o.plot_dir) / name;
+      outputs.push_back({"--plot's " + std::string(name), file});
+      outputs.push_back({"--plot's temporary " + std::string(name), temporary_path(file)});
+      if (!o.overwrite && !o.resume && fs::exists(fs::symlink_status(file))) {
+        throw UsageError("--plot: '" + file.string() +
+                         "' exists; pass --overwrite to replace the plots, or choose another "
+                         "--plot DIR");
+      }
+    }
+  }
+  try {
+    wpg::detail::require_distinct(outputs);
+    for (std::size_t i = 0; i < outputs.size(); i += 2)
+      wpg::detail::require_regular_or_absent(outputs[i].path, outputs[i].what);
+  } catch (const std::exception& e) {  // InvalidArgument, IoError, a filesystem error
+    throw UsageError(e.what());
+  }
+}
+
 /// Checks the flags that CLI11 cannot, before any file is touched.
 void check(Options& o) {
   (void)parse_baseline(o.baseline);
@@ -406,6 +446,7 @@ void check(Options& o) {
     throw UsageError("--plot-every: needs --plot DIR, the directory to draw into");
   if (o.checkpoint.empty())
     o.checkpoint = o.log + ".ckpt";
+  check_outputs(o);
   if (o.resume) {
     if (!fs::exists(o.checkpoint)) {
       throw UsageError("--resume: no checkpoint '" + o.checkpoint +
@@ -486,7 +527,12 @@ int main(int argc, char** argv) {
   app.add_option("--log", o.log, "trial log (CSV)")->capture_default_str();
   app.add_option("--checkpoint", o.checkpoint, "checkpoint file")->default_str("<log>.ckpt");
   app.add_flag("--resume", o.resume, "continue the run saved in --checkpoint");
-  app.add_flag("--overwrite", o.overwrite, "replace an existing log and checkpoint");
+  app.add_flag("--overwrite", o.overwrite,
+               "replace an existing log, checkpoint and plots (regular files only: never a "
+               "directory, link or device)");
+  app.add_flag("--durable", o.durable,
+               "fsync the log and checkpoint before each next trial (always on with a real rig; "
+               "off by default on mock, where a power loss costs only simulated trials)");
   app.add_option("--plot", o.plot_dir,
                  "write learning_curve.png and waveforms.png into DIR (default: no plots)");
   app.add_option("--plot-every", o.plot_every,
@@ -505,8 +551,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& file : {o.log, o.checkpoint})  // before anything is written
-      fs::create_directories(fs::absolute(file).parent_path());
     if (o.rig == "mock") {
       wpg::MockPlate plate({.seed = o.seed});
       return learn_on(plate, o);

@@ -1,6 +1,7 @@
-// TrialLog and Checkpoint on their own: the CSV format, cut-back on resume, reading back, and the
-// atomic checkpoint. tests/CMakeLists.txt builds this file twice, the second time with
-// WPG_PORTABLE_FILES, so that the standard-C++ path of detail/file_io.hpp (the one a non-POSIX
+// TrialLog and Checkpoint on their own: the CSV format, cut-back on resume, reading back, the
+// atomic checkpoint with its checksum and lock, and safe creation (no path that is not a regular
+// file replaced, no link followed). tests/CMakeLists.txt builds this file twice, the second time
+// with WPG_PORTABLE_FILES, so that the standard-C++ path of detail/file_io.hpp (the one a non-POSIX
 // system compiles) is tested too.
 #include <array>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <sys/stat.h>
 
 #include <gtest/gtest.h>
 
@@ -20,7 +22,34 @@ namespace {
 
 using wpg::testing::read;
 using wpg::testing::TempDir;
+using Fnv = wpg::detail::Fnv1a64;
 constexpr std::array<std::string_view, 1> kSpeed{"speed_m_s"};
+
+/// The first `n` lines of `text`, with their newlines.
+std::string files_test_first_lines(const std::string& text, std::size_t n) {
+  std::size_t end = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    end = text.find('\n', end) + 1;
+  return text.substr(0, end);
+}
+
+/// A version-3 checkpoint of `body`, sealed by hand: the format the docs describe.
+std::string files_test_sealed(const std::string& body) {
+  const std::string text = "wpg.checkpoint 3\n" + body;
+  return text + "checksum fnv1a64 " + Fnv::hex(Fnv::of(text)) + "\nend\n";
+}
+
+/// The message of the exception `f` throws as E ("" and a test failure if none).
+template <class E, class F>
+std::string files_test_error(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception";
+  return "";
+}
 
 wpg::TrialResult result(std::uint64_t trial, double reward) {
   wpg::TrialResult r;
@@ -98,15 +127,18 @@ TEST(TrialLog, ResumeKeepsTheCheckpointedRowsAndDropsATornLine) {
   const std::string four = read(path);
   std::ofstream(path, std::ios::app) << "5,0.5,0.5,1";  // a kill in the middle of a row
   wpg::TrialLog log(3, kSpeed);
-  log.resume(path, 4);
+  log.resume(path, 4, Fnv::of(four));
   EXPECT_EQ(read(path), four);
+  EXPECT_EQ(log.digest(), Fnv::of(four));
   log.append(result(5, 5.0));
+  EXPECT_EQ(log.digest(), Fnv::of(read(path)));
   EXPECT_EQ(wpg::TrialLog::read(path).size(), 5u);
-  log.resume(path, 2);  // a checkpoint one row behind the log keeps its own rows
-  EXPECT_EQ(wpg::TrialLog::read(path).size(), 2u);
-  EXPECT_THROW(log.resume(path, 3), wpg::FormatError);  // fewer rows than the checkpoint
-  EXPECT_THROW(wpg::TrialLog(2, kSpeed).resume(path, 1), wpg::FormatError);  // another header
-  EXPECT_THROW(log.resume(dir.path / "missing.csv", 0), wpg::IoError);
+  const std::string two = files_test_first_lines(read(path), 3);
+  log.resume(path, 2, Fnv::of(two));  // a checkpoint one row behind the log keeps its own rows
+  EXPECT_EQ(read(path), two);
+  EXPECT_THROW(log.resume(path, 3, 0), wpg::FormatError);  // fewer rows than the checkpoint
+  EXPECT_THROW(wpg::TrialLog(2, kSpeed).resume(path, 1, 0), wpg::FormatError);  // another header
+  EXPECT_THROW(log.resume(dir.path / "missing.csv", 0, 0), wpg::IoError);
 }
 
 TEST(TrialLog, ReadNamesTheLineAndCellOfABadNumber) {
@@ -129,7 +161,7 @@ TEST(Checkpoint, SaveReplacesTheFileAndLoadReadsItBack) {
   wpg::Checkpoint checkpoint(dir.path / "run.ckpt");
   checkpoint.save([](std::ostream& os) { os << "state 1\n"; });
   checkpoint.save([](std::ostream& os) { os << "state 2\n"; });
-  EXPECT_EQ(read(dir.path / "run.ckpt"), "wpg.checkpoint 2\nstate 2\n");
+  EXPECT_EQ(read(dir.path / "run.ckpt"), files_test_sealed("state 2\n"));
   std::string state;
   checkpoint.load([&](std::istream& is, const std::string& where) {
     EXPECT_NE(where.find("run.ckpt"), std::string::npos);
@@ -138,23 +170,201 @@ TEST(Checkpoint, SaveReplacesTheFileAndLoadReadsItBack) {
   EXPECT_EQ(state, "2");
 #ifndef WPG_PORTABLE_FILES
   // The exchange leaves the previous version in the temporary file (no truncation to zero).
-  EXPECT_EQ(read(dir.path / "run.ckpt.tmp"), "wpg.checkpoint 2\nstate 1\n");
+  EXPECT_EQ(read(dir.path / "run.ckpt.tmp"), files_test_sealed("state 1\n"));
 #endif
 }
 
 TEST(Checkpoint, AnotherFormatVersionOrNoFileIsRefusedByName) {
   TempDir dir;
   const auto path = dir.path / "run.ckpt";
-  std::ofstream(path) << "wpg.checkpoint 1\nstate 1\n";
-  const wpg::Checkpoint checkpoint(path);
-  try {
-    checkpoint.load([](std::istream&, const std::string&) {});
-    ADD_FAILURE() << "a version 1 checkpoint was read";
-  } catch (const wpg::FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 1"), std::string::npos) << e.what();
+  for (const char* version : {"1", "2"}) {
+    std::ofstream(path) << "wpg.checkpoint " << version << "\nstate 1\n";
+    const wpg::Checkpoint checkpoint(path);
+    EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+                checkpoint.load([](std::istream&, const std::string&) {});
+              }).find(std::string("format version ") + version + ", but this wpg reads version 3"),
+              std::string::npos);
   }
   EXPECT_THROW(wpg::Checkpoint(dir.path / "none").load([](std::istream&, const std::string&) {}),
                wpg::IoError);
 }
+
+TEST(Fnv1a64, MatchesThePublishedTestVectors) {
+  EXPECT_EQ(Fnv::of(""), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(Fnv::of("a"), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(Fnv::of("foobar"), 0x85944171f73967e8ULL);
+  EXPECT_EQ(Fnv::hex(0x0123456789abcdefULL), "0123456789abcdef");
+}
+
+// A checkpoint cut at any length, with text after its end marker, or with one byte of its body
+// changed is refused by name; the whole one is read.
+TEST(Checkpoint, ATornTrailedOrEditedFileIsRefusedByName) {
+  TempDir dir;
+  const auto path = dir.path / "run.ckpt";
+  {
+    wpg::Checkpoint checkpoint(path);
+    checkpoint.save([](std::ostream& os) { os << "trial 12\nrng 1 2 3 4\nweights 0.5 0.25\n"; });
+  }
+  const std::string whole = read(path);
+  const auto load = [&](const std::string& text) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+    std::string trial;
+    wpg::Checkpoint(path).load([&](std::istream& is, const std::string&) {
+      std::string rest;
+      is >> trial >> trial;
+      std::getline(is >> std::ws, rest, '\0');
+    });
+    return trial;
+  };
+  EXPECT_EQ(load(whole), "12");
+  for (std::size_t length = 0; length < whole.size(); ++length) {
+    const std::string message =
+        files_test_error<wpg::FormatError>([&] { (void)load(whole.substr(0, length)); });
+    EXPECT_NE(message.find("torn or edited checkpoint"), std::string::npos)
+        << "length " << length << ": " << message;
+  }
+  for (const std::string& bad :
+       {whole + "x", whole + "\n", whole.substr(0, 22) + "3" + whole.substr(23)}) {
+    EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+                (void)load(bad);
+              }).find("resume from a backup or start a new run"),
+              std::string::npos)
+        << bad;
+  }
+  EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+              std::ofstream(path) << files_test_sealed("trial 1\nextra\n");
+              wpg::Checkpoint(path).load([](std::istream& is, const std::string&) {
+                std::string s;
+                is >> s >> s;
+              });
+            }).find("holds more state"),
+            std::string::npos);
+}
+
+// An output path that is a directory, a link or a FIFO is refused by name, even with overwrite,
+// and left as it was.
+TEST(TrialLog, APathThatIsNotARegularFileIsRefusedEvenWhenOverwriting) {
+  TempDir dir;
+  const auto target = dir.path / "precious.txt";
+  std::ofstream(target) << "precious\n";
+  std::filesystem::create_directories(dir.path / "sub" / "inner");
+  std::filesystem::create_symlink(target, dir.path / "link.csv");
+  ASSERT_EQ(::mkfifo((dir.path / "fifo.csv").c_str(), 0644), 0);
+  for (const auto& [name, kind] :
+       {std::pair{"sub", "a directory"}, std::pair{"link.csv", "a symbolic link"},
+        std::pair{"fifo.csv", "a FIFO"}}) {
+    wpg::TrialLog log(3, kSpeed);
+    const std::string message =
+        files_test_error<wpg::IoError>([&] { log.create(dir.path / name, true); });
+    EXPECT_NE(message.find(std::string("is ") + kind + ", not a regular file"), std::string::npos)
+        << message;
+    EXPECT_FALSE(std::filesystem::exists(dir.path / (std::string(name) + ".tmp"))) << name;
+    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+                wpg::Checkpoint checkpoint(dir.path / name);
+              }).find(kind),
+              std::string::npos);
+  }
+  EXPECT_TRUE(std::filesystem::is_directory(dir.path / "sub" / "inner"));
+  EXPECT_TRUE(std::filesystem::is_symlink(dir.path / "link.csv"));
+  EXPECT_EQ(read(target), "precious\n");
+}
+
+// A link planted at a temporary name is removed, not followed: its target keeps its bytes. A
+// log written once (created, overwritten, cut back) leaves no temporary file behind.
+TEST(TrialLog, APlantedLinkAtATemporaryNameIsNeverFollowed) {
+  TempDir dir;
+  const auto target = dir.path / "precious.txt";
+  std::ofstream(target) << "precious\n";
+  const auto log_path = dir.path / "log.csv";
+  const auto checkpoint_path = dir.path / "run.ckpt";
+  std::filesystem::create_symlink(target, dir.path / "log.csv.tmp");
+  std::filesystem::create_symlink(target, dir.path / "run.ckpt.tmp");
+  wpg::TrialLog log(3, kSpeed);
+  log.create(log_path, false);
+  log.append(result(1, 1.0));
+  wpg::Checkpoint checkpoint(checkpoint_path);
+  checkpoint.save([](std::ostream& os) { os << "state 1\n"; });
+  checkpoint.save([](std::ostream& os) { os << "state 2\n"; });
+  EXPECT_EQ(read(target), "precious\n");
+  EXPECT_EQ(read(checkpoint_path), files_test_sealed("state 2\n"));
+  EXPECT_FALSE(std::filesystem::is_symlink(checkpoint_path));
+  EXPECT_FALSE(std::filesystem::is_symlink(log_path));
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "log.csv.tmp"));
+  log.create(log_path, true);
+  EXPECT_FALSE(std::filesystem::exists(dir.path / "log.csv.tmp"));
+  std::filesystem::create_directory(dir.path / "other.ckpt.tmp");  // not stale: refused
+  EXPECT_NE(files_test_error<wpg::IoError>([&] {
+              wpg::Checkpoint(dir.path / "other.ckpt").save([](std::ostream&) {});
+            }).find("temporary file '"),
+            std::string::npos);
+}
+
+// A log from another run with as many rows, or with one cell edited, does not match the digest
+// the checkpoint holds: refused by name, and the file is left as it was.
+TEST(TrialLog, ResumeRefusesALogWhoseRowsAreNotTheCheckpointedOnes) {
+  TempDir dir;
+  const auto path = dir.path / "log.csv";
+  std::uint64_t digest = 0;
+  {
+    wpg::TrialLog log(3, kSpeed);
+    log.create(path, false);
+    for (std::uint64_t t = 1; t <= 3; ++t)
+      log.append(result(t, double(t)));
+    digest = log.digest();
+  }
+  std::string text = read(path);
+  const std::string edited = text.replace(text.rfind("\n3,"), 3, "\n4,");  // the trial column
+  std::ofstream(path) << edited;
+  wpg::TrialLog log(3, kSpeed);
+  EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+              log.resume(path, 3, digest);
+            }).find("are not the ones the checkpoint covers"),
+            std::string::npos);
+  EXPECT_EQ(read(path), edited);
+}
+
+// List outputs that share a path, whatever the spelling, are refused by name.
+TEST(FileIo, RequireDistinctNamesTwoOutputsOnOnePath) {
+  TempDir dir;
+  const wpg::detail::OutputName outputs[] = {{"trial log", dir.path / "x.csv"},
+                                             {"checkpoint", dir.path / "y.ckpt"},
+                                             {"plot data", dir.path / "." / "x.csv"}};
+  EXPECT_NE(files_test_error<wpg::InvalidArgument>([&] {
+              wpg::detail::require_distinct(outputs);
+            }).find("trial log '" + (dir.path / "x.csv").string() + "' and plot data"),
+            std::string::npos);
+  EXPECT_NO_THROW(wpg::detail::require_distinct(std::span(outputs).first(2)));
+}
+
+#ifndef WPG_PORTABLE_FILES
+// The lock: a second checkpoint on the same file, in this process, is refused at once while the
+// first lives, whether the file existed (a resume) or was created by the first's save. A
+// temporary file swapped under a running checkpoint is noticed, not written through.
+TEST(Checkpoint, ASecondCheckpointOnTheSameFileIsRefusedWhileTheFirstLives) {
+  TempDir dir;
+  const auto path = dir.path / "run.ckpt";
+  {
+    wpg::Checkpoint first(path);
+    first.save([](std::ostream& os) { os << "state 1\n"; });
+    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+                wpg::Checkpoint second(path);
+              }).find("is in use by another run"),
+              std::string::npos);
+  }
+  {
+    wpg::Checkpoint resumed(path);  // the first is gone: the lock with it
+    EXPECT_THROW(wpg::Checkpoint again(path), wpg::IoError);
+    resumed.save([](std::ostream& os) { os << "state 2\n"; });
+    std::filesystem::remove(dir.path / "run.ckpt.tmp");
+    std::ofstream(dir.path / "run.ckpt.tmp") << "planted\n";
+    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+                resumed.save([](std::ostream& os) { os << "state 3\n"; });
+              }).find("was removed or replaced by another program"),
+              std::string::npos);
+    EXPECT_EQ(read(dir.path / "run.ckpt.tmp"), "planted\n");
+  }
+  EXPECT_EQ(read(path), files_test_sealed("state 2\n"));
+}
+#endif
 
 }  // namespace

@@ -25,6 +25,29 @@ using Learner = wpg::Learner<AnalyticRig, wpg::SymmetricStroke, wpg::CostOfTrans
 
 const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
 
+/// `checkpoint`'s text with its state replaced by `edit(state)` and sealed again with a matching
+/// checksum, as a hand edit that also fixes the checksum would leave it: what restore() checks.
+template <class Edit>
+void learner_test_edit_checkpoint(const fs::path& checkpoint, Edit&& edit) {
+  const std::string text = read(checkpoint);
+  const std::size_t begin = text.find('\n') + 1;
+  std::string state = text.substr(begin, text.rfind("checksum ") - begin);
+  edit(state);
+  wpg::Checkpoint(checkpoint).save([&](std::ostream& os) { os << state; });
+}
+
+/// The message of the exception `f` throws as E ("" and a test failure if none).
+template <class E, class F>
+std::string learner_test_error(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception";
+  return "";
+}
+
 Optimizer make_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
@@ -74,7 +97,7 @@ TEST(Learner, WritesOneFlushedRowPerTrial) {
 // final parameters, bit for bit, as a run that never stopped.
 TEST(Learner, ResumedRunIsBitIdenticalToAnUninterruptedOne) {
   TempDir dir;
-  const wpg::LearnerParams params{.trials = 150, .config = "test-config"};
+  const wpg::LearnerParams params{.trials = 150, .durable = false, .config = "test-config"};
   AnalyticRig rig_a;
   Learner uninterrupted(rig_a, kStroke, make_optimizer(), params);
   uninterrupted.set_log(dir.path / "a.csv");
@@ -303,9 +326,10 @@ TEST(Learner, TheStoppingTrialsCheckpointHoldsAFreshStreak) {
   const std::string stopped = read(dir.path / "run.ckpt");
   ASSERT_NE(stopped.find("consecutive_faults 0\n"), std::string::npos);
   const auto resume_with = [&](const std::string& streak) {
-    std::string text = stopped;
-    text.replace(text.find("consecutive_faults 0"), 20, "consecutive_faults " + streak);
-    std::ofstream(dir.path / "run.ckpt") << text;
+    std::ofstream(dir.path / "run.ckpt") << stopped;
+    learner_test_edit_checkpoint(dir.path / "run.ckpt", [&](std::string& state) {
+      state.replace(state.find("consecutive_faults 0"), 20, "consecutive_faults " + streak);
+    });
     AnalyticRig healthy;
     healthy.m_recoverable_at = {1, 2};  // two more faults: within a fresh streak of 3
     Learner learner(healthy, kStroke, make_optimizer(), params);
@@ -327,16 +351,121 @@ TEST(Learner, AnOlderCheckpointFormatIsRefusedByName) {
     (void)learner.run();
   }
   std::string text = read(dir.path / "run.ckpt");
-  text.replace(text.find("wpg.checkpoint 2"), 16, "wpg.checkpoint 1");
+  text.replace(text.find("wpg.checkpoint 3"), 16, "wpg.checkpoint 2");
   std::ofstream(dir.path / "run.ckpt") << text;
   Learner learner(rig, kStroke, make_optimizer(), {.trials = 4});
   learner.set_checkpoint(dir.path / "run.ckpt");
   try {
     learner.resume();
-    FAIL() << "accepted a version-1 checkpoint";
+    FAIL() << "accepted a version-2 checkpoint";
   } catch (const wpg::FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("format version 2"), std::string::npos) << e.what();
   }
+}
+
+// A real checkpoint cut at every length is refused by name (f48c527, without an end marker or a
+// checksum, resumed from 20 of 1086 lengths, most with another generator state); so is one
+// with trailing garbage or one edited digit.
+TEST(Learner, ATornCheckpointIsNeverResumed) {
+  TempDir dir;
+  AnalyticRig rig;
+  const wpg::LearnerParams params{.trials = 3, .config = "torn"};
+  {
+    Learner learner(rig, kStroke, make_optimizer(), params);
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    (void)learner.run();
+  }
+  const std::string whole = read(dir.path / "run.ckpt");
+  ASSERT_GT(whole.size(), 500u);
+  std::vector<std::string> bad{whole + "garbage\n", whole + " "};
+  for (std::size_t length = 0; length < whole.size(); ++length)
+    bad.push_back(whole.substr(0, length));
+  std::string edited = whole;
+  edited[edited.find("rng ") + 4] = edited[edited.find("rng ") + 4] == '1' ? '2' : '1';
+  bad.push_back(edited);
+  std::size_t accepted = 0;
+  for (const std::string& text : bad) {
+    std::ofstream(dir.path / "run.ckpt", std::ios::binary | std::ios::trunc) << text;
+    Learner learner(rig, kStroke, make_optimizer(), params);
+    learner.set_checkpoint(dir.path / "run.ckpt");
+    const std::string message = learner_test_error<wpg::FormatError>([&] { learner.resume(); });
+    accepted += message.find("torn or edited checkpoint") == std::string::npos;
+  }
+  EXPECT_EQ(accepted, 0u);
+  std::ofstream(dir.path / "run.ckpt", std::ios::binary | std::ios::trunc) << whole;
+  Learner learner(rig, kStroke, make_optimizer(), params);
+  learner.set_checkpoint(dir.path / "run.ckpt");
+  learner.resume();
+  EXPECT_EQ(learner.trials_done(), 3u);
+}
+
+// The checkpoint covers its log: a log of another run with as many rows, or one whose trial
+// column was edited, is refused by name at resume, and both files are left as they were.
+TEST(Learner, ResumeRefusesALogTheCheckpointDoesNotCover) {
+  TempDir dir;
+  const auto run = [&](const std::string& name, std::uint64_t seed) {
+    AnalyticRig rig;
+    Learner learner(rig, kStroke, make_optimizer(), {.trials = 4, .seed = seed});
+    learner.set_log(dir.path / (name + ".csv"));
+    learner.set_checkpoint(dir.path / (name + ".ckpt"));
+    (void)learner.run();
+  };
+  run("a", 1);
+  run("b", 2);
+  std::string edited = read(dir.path / "a.csv");
+  edited.replace(edited.find("\n2,"), 3, "\n7,");
+  for (const std::string& log : {read(dir.path / "b.csv"), edited}) {
+    std::ofstream(dir.path / "a.csv") << log;
+    const std::string checkpoint = read(dir.path / "a.ckpt");
+    AnalyticRig rig;
+    Learner learner(rig, kStroke, make_optimizer(), {.trials = 8, .seed = 1});
+    learner.set_log(dir.path / "a.csv");
+    learner.set_checkpoint(dir.path / "a.ckpt");
+    learner.resume();
+    EXPECT_NE(learner_test_error<wpg::FormatError>([&] {
+                (void)learner.run();
+              }).find("are not the ones the checkpoint covers"),
+              std::string::npos);
+    EXPECT_EQ(read(dir.path / "a.csv"), log);
+    EXPECT_EQ(read(dir.path / "a.ckpt"), checkpoint);
+  }
+}
+
+// No two outputs on one path: the log as the checkpoint or as its temporary file, and the other
+// way round, are refused before anything is written.
+TEST(Learner, RefusesALogAndACheckpointOnOnePath) {
+  TempDir dir;
+  AnalyticRig rig;
+  const auto x = dir.path / "x.csv";
+  for (const auto& [log, checkpoint] :
+       {std::pair{x, x}, std::pair{x, dir.path / "x.csv.tmp"}, std::pair{dir.path / "x.csv.tmp", x},
+        std::pair{x, dir.path / "sub" / ".." / "x.csv"}}) {
+    Learner learner(rig, kStroke, make_optimizer(), {.trials = 2});
+    learner.set_log(log);
+    EXPECT_NE(learner_test_error<wpg::InvalidArgument>([&] {
+                learner.set_checkpoint(checkpoint);
+              }).find("are the same file"),
+              std::string::npos);
+    Learner other(rig, kStroke, make_optimizer(), {.trials = 2});
+    other.set_checkpoint(checkpoint);
+    EXPECT_THROW(other.set_log(log), wpg::InvalidArgument);
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path));
+}
+
+// One run at a time on a checkpoint: a second learner in the same process is refused at once,
+// by name, while the first lives.
+TEST(Learner, ASecondLearnerOnTheSameCheckpointIsRefused) {
+  TempDir dir;
+  AnalyticRig rig;
+  Learner first(rig, kStroke, make_optimizer(), {.trials = 2});
+  first.set_checkpoint(dir.path / "run.ckpt");
+  (void)first.run();
+  Learner second(rig, kStroke, make_optimizer(), {.trials = 4});
+  EXPECT_NE(learner_test_error<wpg::IoError>([&] {
+              second.set_checkpoint(dir.path / "run.ckpt");
+            }).find("is in use by another run"),
+            std::string::npos);
 }
 
 TEST(Learner, RejectsBadParameters) {

@@ -180,7 +180,7 @@ void learn_spline_stroke(const fs::path& dir, double margin) {
     return wpg::Learner(rig, spline_stroke<P>(), shell_wp<P>(wpg::Vector<P>::Ones(), 0.05, 0.05),
                         params);
   };
-  const wpg::LearnerParams params{.trials = 300, .seed = 3};
+  const wpg::LearnerParams params{.trials = 300, .seed = 3, .durable = false};
   const Rows rows = expect_exact_resume(dir, make_rig, make, params, 120);
   std::string header = "trial,reward,baseline";
   for (const char* prefix : {",w", ",z"})
@@ -236,7 +236,7 @@ TEST(LearnerGeneric, LearnsARewardOfItsOwn) {
                         shell_wp<5>(wpg::SymmetricStroke::sine(), 0.05, 2.0), params,
                         MeanForwardSpeed(rig.info().lever_radius_m));
   };
-  const wpg::LearnerParams params{.trials = 300, .seed = 5};
+  const wpg::LearnerParams params{.trials = 300, .seed = 5, .durable = false};
   const Rows rows = expect_exact_resume(dir.path, make_rig, make, params, 100);
   EXPECT_EQ(lines(dir.path / "a.csv")[0],
             "trial,reward,baseline,w1,w2,w3,w4,w5,z1,z2,z3,z4,z5,status,distance_m,detail");
@@ -273,7 +273,7 @@ TEST(LearnerGeneric, LearnsOnTheTowingCarriage) {
     return wpg::Learner(rig, wpg::SymmetricStroke(),
                         wpg::StrokeLearningParams{}.shell_optimizer(w0), params);
   };
-  const wpg::LearnerParams params{.trials = 200, .seed = 7};
+  const wpg::LearnerParams params{.trials = 200, .seed = 7, .durable = false};
   const Rows rows = expect_exact_resume(dir.path, make_rig, make, params, 80);
   const double first = mean_reward(rows, 0, 50), last = mean_reward(rows, 150, 200);
   EXPECT_EQ(

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
-# End-to-end checks of the wpg-learn executable: bad flags exit with 2 and clobber nothing; resume
+# End-to-end checks of the wpg-learn executable: bad flags exit with 2 and clobber nothing;
+# outputs are never a directory, a link, a device or each other; a torn checkpoint, a foreign log
+# and a second run on one checkpoint are refused; resume
 # refuses settings that differ in any digit; a huge --trials runs; a checkpoint's missing
 # directory is created; --plot paths with quotes and shell syntax are plotted and run nothing;
 # --plot-every redraws during the run and across a resume; and
@@ -45,6 +47,87 @@ expect_usage_error "--plot-every" --plot-every -1 --plot "$dir/p" --log "$dir/x.
 echo "precious" >"$dir/keep.csv"
 expect_usage_error "exists; pass --resume" --log "$dir/keep.csv"
 [ "$(cat "$dir/keep.csv")" = "precious" ] || fail "an existing log was clobbered"
+
+# Outputs are created safely. Each check below failed on f48c527.
+# A directory, a link or a FIFO at an output path is refused even with --overwrite, and left as
+# it was; nothing else is written.
+mkdir -p "$dir/d/sub"
+expect_usage_error "is a directory, not a regular file" --trials 2 --log "$dir/d" --overwrite
+[ -d "$dir/d/sub" ] && [ ! -e "$dir/d.tmp" ] && [ ! -e "$dir/d.ckpt" ] ||
+  fail "--overwrite replaced a directory"
+echo "precious" >"$dir/target"
+ln -s "$dir/target" "$dir/link.csv"
+expect_usage_error "is a symbolic link" --trials 2 --log "$dir/link.csv" --overwrite
+mkfifo "$dir/fifo.ckpt"
+expect_usage_error "is a FIFO" --trials 2 --log "$dir/f.csv" --checkpoint "$dir/fifo.ckpt"
+# Links planted at the temporary names are removed, never followed; --overwrite leaves no
+# <log>.tmp behind.
+ln -s "$dir/target" "$dir/planted.csv.tmp"
+ln -s "$dir/target" "$dir/planted.csv.ckpt.tmp"
+"$learn" --quiet --trials 3 --log "$dir/planted.csv" || fail "the run with planted links failed"
+"$learn" --quiet --trials 3 --log "$dir/planted.csv" --overwrite || fail "the --overwrite run failed"
+[ "$(cat "$dir/target")" = "precious" ] || fail "a link planted at a temporary name was followed"
+[ ! -L "$dir/planted.csv" ] && [ ! -L "$dir/planted.csv.ckpt" ] || fail "an output became a link"
+[ ! -e "$dir/planted.csv.tmp" ] || fail "--overwrite left the log's temporary file behind"
+# No two outputs on one path: refused before anything is written.
+expect_usage_error "are the same file" --trials 2 --log "$dir/same.csv" --checkpoint "$dir/same.csv"
+expect_usage_error "are the same file" --trials 2 --log "$dir/same.csv" --checkpoint "$dir/same.csv.tmp"
+expect_usage_error "are the same file" --trials 2 --log "$dir/pl/plot.gp" --plot "$dir/pl"
+[ ! -e "$dir/same.csv" ] && [ ! -e "$dir/same.csv.tmp" ] && [ ! -e "$dir/pl" ] ||
+  fail "a refused pair of outputs wrote a file"
+# A flag refused once the settings are checked (a stroke beyond the rig's limit) creates no
+# output directory.
+expect_usage_error "max_abs_z_m" --amplitude 1 --log "$dir/nodir/sub/x.csv"
+[ ! -e "$dir/nodir" ] || fail "a refused run created its log's directory"
+# An existing --plot DIR's files are not replaced without --overwrite.
+mkdir -p "$dir/oldplot"
+echo "mine" >"$dir/oldplot/waveforms.csv"
+expect_usage_error "waveforms.csv' exists" --trials 2 --log "$dir/op.csv" --plot "$dir/oldplot"
+[ "$(cat "$dir/oldplot/waveforms.csv")" = "mine" ] && [ ! -e "$dir/op.csv" ] ||
+  fail "--plot replaced an existing waveforms.csv"
+
+# The checkpoint is sealed and tied to its log. Each check below failed on f48c527.
+"$learn" --quiet --trials 4 --log "$dir/t.csv" || fail "the 4-trial run failed"
+"$learn" --quiet --trials 4 --seed 2 --log "$dir/u.csv" || fail "the seed-2 run failed"
+cp "$dir/t.csv.ckpt" "$dir/t.ckpt.whole"
+for length in 0 17 100 $(($(wc -c <"$dir/t.ckpt.whole") - 1)); do  # torn at some lengths
+  head -c "$length" "$dir/t.ckpt.whole" >"$dir/t.csv.ckpt"
+  out=$("$learn" --quiet --trials 6 --log "$dir/t.csv" --resume 2>&1) &&
+    fail "a checkpoint torn at $length bytes was resumed"
+  grep -qF "torn or edited checkpoint" <<<"$out" || fail "a torn checkpoint: $out"
+done
+{ cat "$dir/t.ckpt.whole"; echo "garbage"; } >"$dir/t.csv.ckpt"
+out=$("$learn" --quiet --trials 6 --log "$dir/t.csv" --resume 2>&1) &&
+  fail "a checkpoint with trailing garbage was resumed"
+cp "$dir/t.ckpt.whole" "$dir/t.csv.ckpt"
+cp "$dir/u.csv" "$dir/t.csv"  # another run's log with as many rows
+out=$("$learn" --quiet --trials 6 --log "$dir/t.csv" --resume 2>&1) &&
+  fail "a log of another run was resumed"
+grep -qF "are not the ones the checkpoint covers" <<<"$out" || fail "a foreign log: $out"
+cmp -s "$dir/t.csv" "$dir/u.csv" && cmp -s "$dir/t.csv.ckpt" "$dir/t.ckpt.whole" ||
+  fail "a refused resume changed the log or the checkpoint"
+# f48c527's checkpoint (format version 2) is refused by name.
+if [ -x /work/old/build/release/examples/wpg-learn ]; then
+  /work/old/build/release/examples/wpg-learn --quiet --trials 2 --log "$dir/v2.csv" ||
+    fail "f48c527's wpg-learn failed"
+  out=$("$learn" --quiet --trials 4 --log "$dir/v2.csv" --resume 2>&1) &&
+    fail "a version-2 checkpoint was resumed"
+  grep -qF "format version 2, but this wpg reads version 3" <<<"$out" || fail "version 2: $out"
+fi
+# Two runs at once on one checkpoint: the second --resume is refused at once, by name.
+"$learn" --quiet --trials 1000000000000 --log "$dir/busy.csv" &
+busy=$!
+for _ in $(seq 1 500); do [ -s "$dir/busy.csv.ckpt" ] && break; sleep 0.01; done
+out=$(timeout 5 "$learn" --quiet --trials 1000000000000 --log "$dir/busy.csv" --resume 2>&1)
+code=$?
+kill -KILL "$busy" 2>/dev/null
+wait "$busy" 2>/dev/null
+[ "$code" -eq 1 ] || fail "a second --resume on a running checkpoint exited with $code, not 1"
+grep -qF "is in use by another run" <<<"$out" || fail "a second --resume: $out"
+# --durable (the mock's default is off): the same log, byte for byte.
+"$learn" --quiet --trials 5 --durable --log "$dir/durable.csv" || fail "the --durable run failed"
+"$learn" --quiet --trials 5 --log "$dir/fast.csv" || fail "the 5-trial run failed"
+cmp -s "$dir/durable.csv" "$dir/fast.csv" || fail "--durable changed the log"
 
 # Resume refuses different settings, however small the difference (the fingerprint is exact),
 # and leaves the log as it was.

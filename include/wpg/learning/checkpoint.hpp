@@ -3,6 +3,7 @@
 /// trial, so that an interrupted run resumes with the same bits as one that never stopped.
 #pragma once
 
+#include <charconv>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -10,11 +11,12 @@
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <system_error>
 #include <utility>
 
 #include <wpg/core/error.hpp>
 #include <wpg/detail/file_io.hpp>
-#include <wpg/detail/text_io.hpp>
 
 namespace wpg {
 
@@ -28,55 +30,99 @@ concept CheckpointableRig = requires(const R& rig, R& mutable_rig, std::ostream&
   mutable_rig.load(is);
 };
 
-/// The checkpoint file: a format line `wpg.checkpoint <version>` followed by the state its owner
-/// writes. save() replaces the file atomically (detail::write_file_atomically()): a reader sees
-/// the previous checkpoint or the new one, never a torn one. Its buffer is reused, so saving
-/// does not allocate once it has reached its working size.
+/// The checkpoint file, format version 3:
+///
+///     wpg.checkpoint 3
+///     <the state its owner writes>
+///     checksum fnv1a64 <16 hex digits>
+///     end
+///
+/// The checksum is the 64-bit FNV-1a hash (detail::Fnv1a64) of every byte before the checksum
+/// line, the format line included. A file that is torn (cut at any length), has text after
+/// `end`, or whose checksum does not match is refused by name. save() replaces the file
+/// atomically (detail::AtomicFile), with fsync if `durable`, and the checkpoint holds an
+/// advisory lock on its file for its life, so that a second run on the same file is refused at
+/// once. Its buffer is reused, so saving does not allocate once it has reached its working
+/// size.
 class Checkpoint {
  public:
   /// The format version this wpg writes and reads; other versions are refused by name.
-  static constexpr std::uint64_t kVersion = 2;
+  static constexpr std::uint64_t kVersion = 3;
 
-  /// A checkpoint at `path`; its temporary file is `<path>.tmp`.
-  explicit Checkpoint(std::filesystem::path path)
-      : m_path(std::move(path)), m_tmp(m_path.string() + ".tmp") {}
+  /// A checkpoint at `path`; its temporary file is `<path>.tmp`, which after a save holds the
+  /// previous checkpoint. `durable`: save() returns only once the file and its directory entry
+  /// are on disk. Throws IoError if `path` exists and is not a regular file, or if another
+  /// Checkpoint (in this process or another) holds its lock.
+  explicit Checkpoint(std::filesystem::path path, bool durable = true)
+      : m_file(std::move(path), "checkpoint", durable, true) {}
   Checkpoint(const Checkpoint&) = delete;
   Checkpoint& operator=(const Checkpoint&) = delete;
 
-  const std::filesystem::path& path() const noexcept { return m_path; }
+  const std::filesystem::path& path() const noexcept { return m_file.path(); }
 
-  /// Replaces the file with the format line and what `write_state(std::ostream&)` writes.
-  /// Throws IoError naming the file if it cannot be written.
+  /// Replaces the file with the format line, what `write_state(std::ostream&)` writes, the
+  /// checksum and the end marker. Throws IoError naming the file if it cannot be written.
   template <class WriteState>
   void save(WriteState&& write_state) {
     m_text.clear_text();
-    m_text << "wpg.checkpoint " << kVersion << '\n';
+    m_text << kFormat << kVersion << '\n';
     write_state(static_cast<std::ostream&>(m_text));
-    detail::write_file_atomically(m_path, m_tmp, m_text.str());
+    const std::uint64_t checksum = detail::Fnv1a64::of(m_text.str());
+    m_text << kChecksum << detail::Fnv1a64::hex(checksum) << '\n' << kEnd;
+    m_file.replace(m_text.str());
   }
 
-  /// Reads the file, checks its format line, and passes the rest to
+  /// Reads the file, checks its format line, end marker and checksum, and passes the state to
   /// `read_state(std::istream&, const std::string& where)`, where `where` names the file for
-  /// messages. Throws IoError if it cannot be read, FormatError for another version.
+  /// messages; the state must be read to its end. Throws IoError if it cannot be read,
+  /// FormatError for another version, a torn or edited file, or state left unread.
   template <class ReadState>
   void load(ReadState&& read_state) const {
-    std::ifstream file(m_path);
+    const std::filesystem::path& path = m_file.path();
+    std::ifstream file(path, std::ios::binary);
     if (!file)
-      throw IoError("cannot read checkpoint '" + m_path.string() + "'");
-    std::stringstream text;
-    text << file.rdbuf();
-    const std::string where = "checkpoint '" + m_path.string() + "'";
-    if (const auto version = detail::read_count_field(text, "wpg.checkpoint");
-        version != kVersion) {
-      throw FormatError(where + " has format version " + std::to_string(version) +
-                        ", but this wpg reads version " + std::to_string(kVersion) +
-                        "; finish that run with the wpg that wrote it, or start a new run");
+      throw IoError("cannot read checkpoint '" + path.string() + "'");
+    std::stringstream buffer;
+    buffer << file.rdbuf();
+    const std::string text = buffer.str();
+    const std::string where = "checkpoint '" + path.string() + "'";
+    const std::string format = std::string(kFormat) + std::to_string(kVersion) + "\n";
+    if (const std::size_t newline = text.find('\n');
+        text.rfind(kFormat, 0) == 0 && newline != std::string::npos) {
+      const char* first = text.data() + kFormat.size();
+      const char* last = text.data() + newline;
+      std::uint64_t version = 0;
+      const auto [end, error] = std::from_chars(first, last, version);
+      if (error == std::errc{} && end == last && version != kVersion) {
+        throw FormatError(where + " has format version " + std::to_string(version) +
+                          ", but this wpg reads version " + std::to_string(kVersion) +
+                          "; finish that run with the wpg that wrote it, or start a new run");
+      }
     }
-    read_state(static_cast<std::istream&>(text), where);
+    const std::size_t sum = text.rfind(kChecksum);
+    const std::size_t sum_end = sum + kChecksum.size() + 16;
+    if (text.rfind(format, 0) != 0 || sum == std::string::npos || sum < format.size() ||
+        text[sum - 1] != '\n' || sum_end + 1 + kEnd.size() != text.size() ||
+        text.compare(sum_end, std::string::npos, "\n" + std::string(kEnd)) != 0 ||
+        text.compare(sum + kChecksum.size(), 16,
+                     detail::Fnv1a64::hex(
+                         detail::Fnv1a64::of(std::string_view(text).substr(0, sum)))) != 0) {
+      throw FormatError("torn or edited " + where +
+                        " (its end marker or checksum is missing or wrong); resume from a backup "
+                        "or start a new run");
+    }
+    std::istringstream state(text.substr(format.size(), sum - format.size()));
+    read_state(static_cast<std::istream&>(state), where);
+    if (!(state >> std::ws).eof())
+      throw FormatError(where + " holds more state than this run reads; it was not written for it");
   }
 
  private:
-  std::filesystem::path m_path, m_tmp;
+  static constexpr std::string_view kFormat = "wpg.checkpoint ";
+  static constexpr std::string_view kChecksum = "checksum fnv1a64 ";
+  static constexpr std::string_view kEnd = "end\n";
+
+  detail::AtomicFile m_file;
   detail::TextStream m_text;
 };
 

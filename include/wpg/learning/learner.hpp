@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cassert>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -13,6 +14,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -92,7 +94,7 @@ class Learner {
         m_params(validated(std::move(params))),
         m_envelope(m_params.envelope.value_or(default_envelope(m_rig.info().limits))),
         m_rng(m_params.seed),
-        m_log(m_policy.dimension(), m_reward.diagnostic_names()) {
+        m_log(m_policy.dimension(), m_reward.diagnostic_names(), m_params.durable) {
     constexpr const char* kWho = "Learner";
     if (m_optimizer.parameters().size() != m_policy.dimension()) {
       detail::fail(kWho, "optimizer dimension",
@@ -121,18 +123,30 @@ class Learner {
 
   /// Writes the trial log to `path`: a new file with a header, or, after resume(), the existing
   /// one cut back to the checkpoint's trials. When run() opens it, it refuses to replace an
-  /// existing file unless `overwrite` (TrialLog::create()).
+  /// existing file unless `overwrite` (TrialLog::create()). Throws InvalidArgument if it is the
+  /// checkpoint's path or its temporary file's (detail::require_distinct()).
   void set_log(std::filesystem::path path, bool overwrite = false) {
+    if (m_checkpoint)
+      require_distinct_files(path, m_checkpoint->path());
     m_log_path = std::move(path);
     m_overwrite_log = overwrite;
   }
 
-  /// Writes a checkpoint to `path` after every trial.
-  void set_checkpoint(std::filesystem::path path) { m_checkpoint.emplace(std::move(path)); }
+  /// Writes a checkpoint to `path` after every trial, durably unless `params.durable` is false
+  /// (Checkpoint). Takes the checkpoint's lock at once if the file exists, otherwise at the first
+  /// save. Throws InvalidArgument if it is the log's path or its temporary file's, IoError if it
+  /// is not a regular file or another run holds its lock.
+  void set_checkpoint(std::filesystem::path path) {
+    if (!m_log_path.empty())
+      require_distinct_files(m_log_path, path);
+    m_checkpoint.reset();
+    m_checkpoint.emplace(std::move(path), m_params.durable);
+  }
 
   /// Restores the state from the checkpoint file set by set_checkpoint(). Throws FormatError if
-  /// it is corrupt or was written with a different configuration, IoError if unreadable,
-  /// LogicError without set_checkpoint().
+  /// it is torn, corrupt or was written with a different configuration, IoError if unreadable,
+  /// LogicError without set_checkpoint(). run() then refuses (FormatError) a log whose header
+  /// and first rows are not the ones the checkpoint covers (TrialLog::resume()).
   void resume() {
     if (!m_checkpoint)
       throw LogicError("Learner::resume: no checkpoint; call set_checkpoint() first");
@@ -198,6 +212,16 @@ class Learner {
   static LearnerParams validated(LearnerParams params) {
     params.validate();
     return params;
+  }
+
+  static void require_distinct_files(const std::filesystem::path& log,
+                                     const std::filesystem::path& checkpoint) {
+    const detail::OutputName outputs[] = {
+        {"trial log", log},
+        {"the trial log's temporary file", detail::temporary_path(log)},
+        {"checkpoint", checkpoint},
+        {"the checkpoint's temporary file", detail::temporary_path(checkpoint)}};
+    detail::require_distinct(outputs);
   }
 
   /// One trial: the whole pipeline, logged and checkpointed. True if its rig fault ends the run.
@@ -303,9 +327,15 @@ class Learner {
   void open_log() {
     if (m_log_path.empty() || m_log.is_open())
       return;
-    if (m_resumed)
-      m_log.resume(m_log_path, m_trial);
-    else
+    if (m_resumed) {
+      if (!m_resumed_log_digest) {
+        throw FormatError("checkpoint '" + m_checkpoint->path().string() +
+                          "' was written by a run without a trial log, so it cannot resume the "
+                          "log '" +
+                          m_log_path.string() + "'; resume without a log, or start a new run");
+      }
+      m_log.resume(m_log_path, m_trial, *m_resumed_log_digest);
+    } else
       m_log.create(m_log_path, m_overwrite_log);
   }
 
@@ -313,6 +343,7 @@ class Learner {
     os << "config " << m_params.config << '\n';
     detail::write_count(os, "trial", m_trial);
     detail::write_count(os, "consecutive_faults", static_cast<std::uint64_t>(m_consecutive_faults));
+    os << "log " << (m_log.is_open() ? detail::Fnv1a64::hex(m_log.digest()) : "none") << '\n';
     os << "rng " << m_rng << '\n';
     m_optimizer.save(os);
     if constexpr (CheckpointableRig<Rig>) {
@@ -337,6 +368,16 @@ class Learner {
     const std::uint64_t faults = detail::read_count_field(is, "consecutive_faults");
     if (faults >= static_cast<std::uint64_t>(m_params.max_consecutive_faults) || faults > trial)
       throw FormatError(where + " holds an impossible fault streak of " + std::to_string(faults));
+    detail::expect_key(is, "log");
+    const std::string log = detail::read_token(is, "log");
+    std::optional<std::uint64_t> log_digest;
+    if (log != "none") {
+      std::uint64_t digest = 0;
+      const auto [end, error] = std::from_chars(log.data(), log.data() + log.size(), digest, 16);
+      if (log.size() != 16 || error != std::errc{} || end != log.data() + log.size())
+        throw FormatError(where + " holds a corrupt log digest '" + log + "'");
+      log_digest = digest;
+    }
     detail::expect_key(is, "rng");
     Rng rng;
     if (!(is >> rng))
@@ -353,6 +394,7 @@ class Learner {
         throw FormatError(where + " holds the state of a different rig");
     }
     m_trial = trial;
+    m_resumed_log_digest = log_digest;
     m_consecutive_faults = static_cast<int>(faults);
     m_rng = rng;
     m_optimizer = std::move(optimizer);
@@ -372,6 +414,8 @@ class Learner {
   /// one would.
   int m_consecutive_faults = 0;
   bool m_resumed = false;
+  /// The checkpoint's digest of the log it covers (TrialLog::digest()); empty: it had no log.
+  std::optional<std::uint64_t> m_resumed_log_digest;
   std::vector<double> m_setpoints;
   StrokeRecord m_record;
   RewardResult m_score;

@@ -39,6 +39,12 @@ struct LearnerParams {
   std::uint64_t seed = 1;
   /// Limits on each candidate stroke's exact peaks; empty: default_envelope() of the rig's limits.
   std::optional<SafetyEnvelopeParams> envelope = std::nullopt;
+  /// The trial log and the checkpoint are on disk before the next trial starts: every log row,
+  /// checkpoint and the checkpoint's directory entry are synced (fsync), so that after a power
+  /// loss the run resumes from its last trial. On for a rig; a simulation may turn it off (a
+  /// kill then still loses nothing, a power loss may lose the last trials' files).
+  /// docs/performance.md gives the cost per trial.
+  bool durable = true;
   /// Free text describing the run's configuration. It is stored in the checkpoint, and resume
   /// refuses a checkpoint whose configuration differs.
   std::string config = {};

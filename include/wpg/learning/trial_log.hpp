@@ -31,6 +31,10 @@ namespace wpg {
 /// the shortest text that parses back to the same double, so every cell round-trips; commas and
 /// newlines in `detail` become semicolons. For the default CostOfTransport reward the diagnostics
 /// are `energy_j,distance_m`.
+///
+/// The log keeps a digest of the bytes it holds (digest(): detail::Fnv1a64 of the header line and
+/// the rows, newlines included), which the Learner's checkpoint stores, so that resume() can
+/// refuse a log whose first rows are not the ones the checkpoint covers.
 class TrialLog {
  public:
   /// One row read back by read().
@@ -45,8 +49,12 @@ class TrialLog {
   };
 
   /// A log for a policy of `dimension` parameters and a reward with these diagnostics.
-  TrialLog(Index dimension, std::span<const std::string_view> diagnostics)
-      : m_header(header(dimension, diagnostics)), m_diagnostics(diagnostics.size()) {}
+  /// `durable`: every row is on disk (fsync) before append() returns, and so is a new or
+  /// cut-back file and its directory entry.
+  TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true)
+      : m_header(header(dimension, diagnostics)),
+        m_diagnostics(diagnostics.size()),
+        m_durable(durable) {}
 
   /// The header row (without its newline).
   static std::string header(Index dimension, std::span<const std::string_view> diagnostics) {
@@ -64,10 +72,14 @@ class TrialLog {
 
   bool is_open() const noexcept { return m_file.is_open(); }
   const std::filesystem::path& path() const noexcept { return m_path; }
+  /// The digest of the file's bytes so far: its header line and the rows appended or kept.
+  std::uint64_t digest() const noexcept { return m_digest.value(); }
 
   /// Starts a new log at `path` holding just the header. Throws IoError if a file is there
-  /// already, unless `overwrite`, or if it cannot be written.
+  /// already, unless `overwrite`, if it is not a regular file (even with `overwrite`:
+  /// detail::require_regular_or_absent()), or if it cannot be written.
   void create(const std::filesystem::path& path, bool overwrite) {
+    detail::require_regular_or_absent(path, "trial log");
     if (!overwrite && std::filesystem::exists(path)) {
       throw IoError("trial log '" + path.string() +
                     "' exists; resume that run, write the log elsewhere, or overwrite it");
@@ -77,9 +89,12 @@ class TrialLog {
 
   /// Continues the log at `path` after `rows` trials: keeps its header and first `rows` complete
   /// rows and drops the rest (a run killed after its log row but before its checkpoint leaves a
-  /// row too many, and perhaps a torn last line). Throws IoError if it cannot be read or
-  /// written, FormatError if its header differs or it holds fewer rows.
-  void resume(const std::filesystem::path& path, std::uint64_t rows) {
+  /// row too many, and perhaps a torn last line). `digest` is the checkpoint's digest() of the
+  /// log it covers. Throws IoError if it cannot be read or written, FormatError, leaving the
+  /// file as it was, if its header differs, it holds fewer rows, or the digest of its header
+  /// and first `rows` rows is not `digest` (the log of another run, or an edited one).
+  void resume(const std::filesystem::path& path, std::uint64_t rows, std::uint64_t digest) {
+    detail::require_regular_or_absent(path, "trial log");
     std::ifstream in(path);
     if (!in) {
       throw IoError("cannot read trial log '" + path.string() +
@@ -100,6 +115,12 @@ class TrialLog {
       throw FormatError("trial log '" + path.string() + "' holds " + std::to_string(complete) +
                         " complete rows but the checkpoint is at trial " + std::to_string(rows) +
                         "; they belong to different runs");
+    }
+    if (detail::Fnv1a64::of(kept) != digest) {
+      throw FormatError("trial log '" + path.string() + "': its first " + std::to_string(rows) +
+                        " rows are not the ones the checkpoint covers (their digest differs); "
+                        "it is the log of another run or was edited. Resume with the run's own "
+                        "log, or start a new run");
     }
     replace(path, kept);
   }
@@ -130,6 +151,7 @@ class TrialLog {
     os << '\n';
     if (!m_file.append(os.str()))
       detail::fail_io("cannot append to trial log", m_path);
+    m_digest.update(os.str());
   }
 
   /// Reads a whole log back. Throws IoError if it cannot be read, FormatError naming the line
@@ -194,10 +216,10 @@ class TrialLog {
   void replace(const std::filesystem::path& path, const std::string& text) {
     m_file = {};
     m_path = path;
-    std::filesystem::path tmp = path;
-    tmp += ".tmp";
-    detail::write_file_atomically(path, tmp, text);
-    m_file = detail::AppendFile(path);
+    detail::write_file_atomically(path, "trial log", text, m_durable);
+    m_file = detail::AppendFile(path, m_durable);
+    m_digest = {};
+    m_digest.update(text);
   }
 
   static std::vector<std::string_view> split(std::string_view line) {
@@ -213,6 +235,8 @@ class TrialLog {
 
   std::string m_header;
   std::size_t m_diagnostics = 0;
+  bool m_durable = true;
+  detail::Fnv1a64 m_digest;
   std::filesystem::path m_path;
   detail::AppendFile m_file;
   detail::TextStream m_text;
