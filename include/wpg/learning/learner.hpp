@@ -281,18 +281,17 @@ class Learner {
   template <class Waveform>
   bool play(const Waveform& waveform, TrialResult& r) {
     m_request.period_s = waveform.period();
-    RigStatus status;
     try {
       sample_trajectory(waveform, m_request.period_s, m_rig.info(), m_setpoints);
-      status = m_rig.run(m_setpoints, m_request, m_record);
+      if (const RigStatus status = m_rig.run(m_setpoints, m_request, m_record); !status.ok())
+        r.fault = status.fault();
     } catch (const TrajectoryRejected& e) {
       reject(r, e.what());
       return false;
     }
-    if (!status.ok()) {
-      const RigFault& fault = status.fault();
-      r.fault = fault;
-      reject(r, std::string(to_string(fault.code)) + ": " + fault.detail, TrialStatus::rig_fault);
+    if (r.fault) {
+      reject(r, std::string(to_string(r.fault->code)) + ": " + r.fault->detail,
+             TrialStatus::rig_fault);
       return false;
     }
     return true;
