@@ -40,8 +40,7 @@ step "5/5 the stroke knots (paper Fig. 3) and the README figure"
 "$bin/stroke_waveforms" --out "$out"
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
-rm -f "$out/readme_learning_log.csv"  # not --overwrite, which keeps the old log as <log>.tmp
-build/release/examples/wpg-learn --quiet --log "$out/readme_learning_log.csv" \
+build/release/examples/wpg-learn --quiet --overwrite --log "$out/readme_learning_log.csv" \
   --checkpoint "$scratch/log.ckpt"
 "$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
   --csv "$out/readme_learning_waveforms.csv"
