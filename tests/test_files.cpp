@@ -36,7 +36,8 @@ std::string files_test_first_lines(const std::string& text, std::size_t n) {
 /// A version-3 checkpoint of `body`, sealed by hand: the format the docs describe.
 std::string files_test_sealed(const std::string& body) {
   const std::string text = "wpg.checkpoint 3\n" + body;
-  return text + "checksum fnv1a64 " + Fnv::hex(Fnv::of(text)) + "\nend\n";
+  const auto hex = Fnv::hex(Fnv::of(text));
+  return text + "checksum fnv1a64 " + std::string(hex.data(), hex.size()) + "\nend\n";
 }
 
 /// The message of the exception `f` throws as E ("" and a test failure if none).
@@ -193,7 +194,8 @@ TEST(Fnv1a64, MatchesThePublishedTestVectors) {
   EXPECT_EQ(Fnv::of(""), 0xcbf29ce484222325ULL);
   EXPECT_EQ(Fnv::of("a"), 0xaf63dc4c8601ec8cULL);
   EXPECT_EQ(Fnv::of("foobar"), 0x85944171f73967e8ULL);
-  EXPECT_EQ(Fnv::hex(0x0123456789abcdefULL), "0123456789abcdef");
+  const auto hex = Fnv::hex(0x0123456789abcdefULL);
+  EXPECT_EQ(std::string(hex.data(), hex.size()), "0123456789abcdef");
 }
 
 // A checkpoint cut at any length, with text after its end marker, or with one byte of its body

@@ -16,6 +16,7 @@
 /// lock (standard C++ has neither): `durable` and `lock` are accepted and do nothing there.
 #pragma once
 
+#include <array>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -95,11 +96,12 @@ class Fnv1a64 {
     hash.update(bytes);
     return hash.value();
   }
-  /// `value` as 16 lowercase hexadecimal digits, the form the checkpoint stores.
-  static std::string hex(std::uint64_t value) {
-    std::string text(16, '0');
-    for (int i = 15; i >= 0; --i, value >>= 4)
-      text[static_cast<std::size_t>(i)] = "0123456789abcdef"[value & 0xf];
+  /// `value` as 16 lowercase hexadecimal digits, the form the checkpoint stores (an array, so
+  /// that a checkpoint is written without allocating).
+  static std::array<char, 16> hex(std::uint64_t value) noexcept {
+    std::array<char, 16> text{};
+    for (std::size_t i = text.size(); i-- > 0; value >>= 4)
+      text[i] = "0123456789abcdef"[value & 0xf];
     return text;
   }
 

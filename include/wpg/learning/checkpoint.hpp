@@ -68,7 +68,8 @@ class Checkpoint {
     m_text << kFormat << kVersion << '\n';
     write_state(static_cast<std::ostream&>(m_text));
     const std::uint64_t checksum = detail::Fnv1a64::of(m_text.str());
-    m_text << kChecksum << detail::Fnv1a64::hex(checksum) << '\n' << kEnd;
+    const auto hex = detail::Fnv1a64::hex(checksum);
+    m_text << kChecksum << std::string_view(hex.data(), hex.size()) << '\n' << kEnd;
     m_file.replace(m_text.str());
   }
 
@@ -104,9 +105,8 @@ class Checkpoint {
     if (text.rfind(format, 0) != 0 || sum == std::string::npos || sum < format.size() ||
         text[sum - 1] != '\n' || sum_end + 1 + kEnd.size() != text.size() ||
         text.compare(sum_end, std::string::npos, "\n" + std::string(kEnd)) != 0 ||
-        text.compare(sum + kChecksum.size(), 16,
-                     detail::Fnv1a64::hex(
-                         detail::Fnv1a64::of(std::string_view(text).substr(0, sum)))) != 0) {
+        text.compare(sum + kChecksum.size(), 16, hex_of(std::string_view(text).substr(0, sum))) !=
+            0) {
       throw FormatError("torn or edited " + where +
                         " (its end marker or checksum is missing or wrong); resume from a backup "
                         "or start a new run");
@@ -118,6 +118,11 @@ class Checkpoint {
   }
 
  private:
+  static std::string hex_of(std::string_view bytes) {
+    const auto hex = detail::Fnv1a64::hex(detail::Fnv1a64::of(bytes));
+    return {hex.data(), hex.size()};
+  }
+
   static constexpr std::string_view kFormat = "wpg.checkpoint ";
   static constexpr std::string_view kChecksum = "checksum fnv1a64 ";
   static constexpr std::string_view kEnd = "end\n";

@@ -342,7 +342,10 @@ class Learner {
     os << "config " << m_params.config << '\n';
     detail::write_count(os, "trial", m_trial);
     detail::write_count(os, "consecutive_faults", static_cast<std::uint64_t>(m_consecutive_faults));
-    os << "log " << (m_log.is_open() ? detail::Fnv1a64::hex(m_log.digest()) : "none") << '\n';
+    const auto log_digest = detail::Fnv1a64::hex(m_log.digest());
+    os << "log "
+       << (m_log.is_open() ? std::string_view(log_digest.data(), log_digest.size()) : "none")
+       << '\n';
     os << "rng " << m_rng << '\n';
     m_optimizer.save(os);
     if constexpr (CheckpointableRig<Rig>) {
