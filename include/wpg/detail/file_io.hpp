@@ -214,7 +214,7 @@ inline void rename_written_temporary(const std::filesystem::path& tmp,
 /// A file replaced atomically, as often as needed, through its temporary file `<path>.tmp`
 /// (temporary_path()): a reader, or a run resumed after a kill, sees the previous version or
 /// the new one, never a torn one. The path must be a regular file or absent
-/// (require_regular_or_absent()). Movable, not copyable.
+/// (require_regular_or_absent()). Not copyable.
 ///
 /// POSIX: the temporary file is created once, with O_EXCL | O_NOFOLLOW (a stale one is removed
 /// first, remove_stale_temporary()), kept open, and checked before every write to be still the
@@ -254,21 +254,6 @@ class AtomicFile {
       lock_or_refuse(m_target);
 #endif
   }
-  AtomicFile(AtomicFile&& other) noexcept
-      : m_path(std::move(other.m_path)),
-        m_tmp(std::move(other.m_tmp)),
-        m_what(std::move(other.m_what)),
-        m_durable(other.m_durable),
-        m_lock(other.m_lock)
-#ifdef WPG_DETAIL_POSIX_FILES
-        ,
-        m_target(std::exchange(other.m_target, -1)),
-        m_spare(std::exchange(other.m_spare, -1)),
-        m_dir(std::exchange(other.m_dir, -1))
-#endif
-  {
-  }
-  AtomicFile& operator=(AtomicFile&&) = delete;
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
   ~AtomicFile() {
