@@ -36,7 +36,8 @@ endif()
 
 if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   # wpg_tool: what every wpg executable shares, the generated header <wpg_tool.hpp> (its --version
-  # line: PROJECT_VERSION and the commit configured from, and the exit-code contract) and CLI11.
+  # line: PROJECT_VERSION and the commit configured from, the exit-code contract and the checks
+  # of option values) and CLI11.
   # The commit lives in one generated source, so a new commit recompiles that file alone.
   find_package(CLI11 CONFIG REQUIRED)
   set(WPG_GIT_COMMIT "unknown")
@@ -55,6 +56,7 @@ if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   add_library(wpg_tool STATIC ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp)
   target_include_directories(wpg_tool PUBLIC ${PROJECT_BINARY_DIR}/generated)
   target_link_libraries(wpg_tool PUBLIC CLI11::CLI11)
+  target_compile_features(wpg_tool PUBLIC cxx_std_20)
 endif()
 
 if(WPG_BUILD_BENCHMARKS)

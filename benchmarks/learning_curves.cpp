@@ -284,30 +284,32 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fig5", "fig6", "fig7", "all"}))
       ->capture_default_str();
   app.add_option("--seeds", o.seeds, "runs per curve (seeds 1..N)")
-      ->check(CLI::Range(2, 1000))
+      ->check(wpg_tool::whole<std::uint64_t>(2, 1000))
       ->capture_default_str();
   app.add_option("--trials-fig5", o.trials_fig5, "episodic trials per Fig. 5 run")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole<std::uint64_t>(1))
       ->capture_default_str();
   app.add_option("--trials-fig6", o.trials_fig6, "one-flap trials per Fig. 6/7 run")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole<std::uint64_t>(1))
       ->capture_default_str();
   app.add_option("--truth-every", o.truth_every, "score w on the noise-free plate every N trials")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole<std::uint64_t>(1))
       ->capture_default_str();
   app.add_option("--periods-per-trial", o.periods_per_trial, "Fig. 5: recorded periods per trial")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole(1))
       ->capture_default_str();
   app.add_option("--settling-periods", o.settling_periods, "Fig. 5: settling periods per trial")
-      ->check(CLI::NonNegativeNumber)
+      ->check(wpg_tool::whole(0))
       ->capture_default_str();
   app.add_option("--radius", o.preset.radius_fraction, "shell radius as a fraction of |w|")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--learning-rate", o.preset.learning_rate, "eta")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
-  app.add_option("--out", o.out, "directory for the CSV files")->capture_default_str();
+  app.add_option("--out", o.out, "directory for the CSV files")
+      ->check(wpg_tool::path())
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Write the MockPlate analogues of paper Figs. 2 and 8 as CSV"};
   wpg_tool::describe(app, "mock_plate_figures", {"mock_plate_figures --out docs/figures"});
   std::string out = "docs/figures";
-  app.add_option("--out", out, "output directory")->capture_default_str();
+  app.add_option("--out", out, "output directory")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

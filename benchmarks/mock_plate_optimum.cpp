@@ -146,7 +146,7 @@ int main(int argc, char** argv) {
   wpg_tool::describe(app, "mock_plate_optimum",
                      {"mock_plate_optimum --out docs/figures/mock_plate_optimum.csv"});
   std::string out = "docs/figures/mock_plate_optimum.csv";
-  app.add_option("--out", out, "CSV to write")->capture_default_str();
+  app.add_option("--out", out, "CSV to write")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Write the CSV behind docs/figures/reward_signals.png"};
   wpg_tool::describe(app, "reward_signals", {"reward_signals --out docs/figures"});
   std::string out = "docs/figures";
-  app.add_option("--out", out, "output directory")->capture_default_str();
+  app.add_option("--out", out, "output directory")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

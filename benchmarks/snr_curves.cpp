@@ -59,38 +59,44 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--dim", dim, "Number of parameters N (>= 2)")
-      ->check(CLI::Range(2, 1000))
+      ->check(wpg_tool::whole(2, 1000))
       ->capture_default_str();
   app.add_option("--noise-vars", noise_vars, "Variances sigma_v^2 of the additive noise")
       ->delimiter(',')
-      ->check(CLI::NonNegativeNumber)
+      ->check(wpg_tool::non_negative())
       ->capture_default_str();
   app.add_option("--hessian", hessian,
                  "Diagonal of the Hessian: one value h for h I, or N values (no closed form "
                  "unless all equal)")
       ->delimiter(',')
+      ->check(wpg_tool::finite())
       ->capture_default_str();
   app.add_option("--point", point, "w0, N values (the bowl's minimum is the origin)")
       ->delimiter(',')
+      ->check(wpg_tool::finite())
       ->default_str("1,0,...,0");
   app.add_option("--baseline-error", baseline_error, "e = J(w0) - b, the baseline's error")
+      ->check(wpg_tool::finite())
       ->capture_default_str();
   app.add_option("--magnitude-min", magnitude_min, "Smallest RMS magnitude sqrt(E|z|^2)")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--magnitude-max", magnitude_max, "Largest RMS magnitude")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--steps", steps, "Magnitudes, log-spaced from min to max")
-      ->check(CLI::Range(1, 100000))
+      ->check(wpg_tool::whole(1, 100000))
       ->capture_default_str();
-  app.add_option("--samples", samples, "Monte-Carlo samples per point")->capture_default_str();
+  app.add_option("--samples", samples, "Monte-Carlo samples per point")
+      ->check(wpg_tool::whole<std::uint64_t>(1))
+      ->capture_default_str();
   app.add_option("--seed", seed, "Seed of the wpg::Rng (each point: seed + its index)")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_option("--threads", threads, "Worker threads of the estimator")
-      ->check(CLI::Range(1u, 256u))
+      ->check(wpg_tool::whole(1u, 256u))
       ->capture_default_str();
-  app.add_option("--csv", csv, "Output CSV file")->default_str("stdout");
+  app.add_option("--csv", csv, "Output CSV file")->check(wpg_tool::path())->default_str("stdout");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -110,19 +110,26 @@ int main(int argc, char** argv) {
   std::string log, csv, init = "square";
   std::vector<std::uint64_t> trials;
   wpg::SymmetricStrokeParams params;
-  app.add_option("--out", out, "write stroke_knots.csv and stroke_waveforms.csv into DIR");
+  app.add_option("--out", out, "write stroke_knots.csv and stroke_waveforms.csv into DIR")
+      ->check(wpg_tool::path());
   app.add_option("--example", example, "w1..w5 of the example stroke in stroke_knots.csv")
       ->expected(5)
+      ->check(wpg_tool::finite())
       ->capture_default_str();
-  app.add_option("--log", log, "a wpg-learn trial log");
+  app.add_option("--log", log, "a wpg-learn trial log")->check(wpg_tool::path());
   app.add_option("--trials", trials, "with --log: the trials after which to draw the policy")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->check(wpg_tool::whole<std::uint64_t>(0));
   app.add_option("--init", init, "with --log: the stroke of trial 0 (wpg-learn's --init)")
       ->check(CLI::IsMember({"square", "sine", "triangle"}))
       ->capture_default_str();
-  app.add_option("--csv", csv, "with --log: the CSV file to write");
-  app.add_option("--amplitude", params.amplitude_m, "peak heave A [m]")->capture_default_str();
-  app.add_option("--period", params.period_s, "flap period T [s]")->capture_default_str();
+  app.add_option("--csv", csv, "with --log: the CSV file to write")->check(wpg_tool::path());
+  app.add_option("--amplitude", params.amplitude_m, "peak heave A [m]")
+      ->check(wpg_tool::positive())
+      ->capture_default_str();
+  app.add_option("--period", params.period_s, "flap period T [s]")
+      ->check(wpg_tool::positive())
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

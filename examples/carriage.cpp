@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   wpg_tool::describe(app, "wpg-carriage", {"wpg-carriage", "wpg-carriage out/carriage2"});
   std::string dir_name = "out/carriage";
   app.add_option("DIR", dir_name, "directory of the trial log and the checkpoint")
+      ->check(wpg_tool::path())
       ->capture_default_str();
   try {
     app.parse(argc, argv);

@@ -1,6 +1,8 @@
 // wpg-quadratic: weight perturbation with shell or Gaussian sampling on a noisy quadratic bowl
 // J(w) = |w - w*|^2 + v, v ~ N(0, noise_sd^2). Prints one CSV row per update.
+#include <cmath>
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <string>
 
@@ -51,26 +53,35 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--magnitude", magnitude, "RMS norm of z: the shell radius, or sigma*sqrt(5)")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--learning-rate", learning_rate, "eta")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--noise", noise_sd, "standard deviation of the additive measurement noise")
-      ->check(CLI::NonNegativeNumber)
+      ->check(wpg_tool::non_negative())
       ->capture_default_str();
   app.add_option("--trials", trials, "number of trials")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole(1))
       ->capture_default_str();
-  app.add_option("--seed", seed, "random seed")->capture_default_str();
+  app.add_option("--seed", seed, "random seed")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return wpg_tool::exit_code(app, e);
   }
-  if (sampler == "shell") {
-    return run(wpg::ShellSampler<5>(magnitude), learning_rate, noise_sd, trials, seed);
+  try {
+    if (sampler == "shell")
+      return run(wpg::ShellSampler<5>(magnitude), learning_rate, noise_sd, trials, seed);
+    return run(wpg::GaussianSampler<5>(magnitude / std::sqrt(5.0)), learning_rate, noise_sd, trials,
+               seed);
+  } catch (const wpg::InvalidArgument& e) {  // a value the library refuses: a usage error
+    std::fprintf(stderr, "wpg-quadratic: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "wpg-quadratic: %s\n", e.what());
+    return 1;
   }
-  return run(wpg::GaussianSampler<5>(magnitude / std::sqrt(5.0)), learning_rate, noise_sd, trials,
-             seed);
 }

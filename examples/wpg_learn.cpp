@@ -317,6 +317,8 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
                         .settling_periods = o.settling_periods,
                         .seed = o.seed,
                         .config = o.fingerprint()});
+  for (const auto& file : {o.log, o.checkpoint})  // once the Learner has checked the settings
+    fs::create_directories(fs::absolute(file).parent_path());
   learner.set_log(o.log, o.overwrite);
   learner.set_checkpoint(o.checkpoint);
   if (o.resume)
@@ -393,8 +395,13 @@ int learn_on(Rig& rig, const Options& o) {
   return with_baseline(settings.gaussian_sampler(w0));
 }
 
-/// Checks the flags that CLI11 cannot, before any file is touched.
-void check(Options& o) {
+/// Checks the flags that CLI11 cannot, before any file is touched; `sigma_given`: --sigma was.
+void check(Options& o, bool sigma_given) {
+  if (sigma_given && o.sampler != "gaussian") {
+    throw UsageError(
+        "--sigma: sets the Gaussian sampler's width, and the shell sampler has none; add "
+        "--sampler gaussian, or set the shell's size with --radius");
+  }
   (void)parse_baseline(o.baseline);
   (void)parse_init(o.init);
   if (!o.plot_dir.empty() && (o.plot_dir + o.log).find('\n') != std::string::npos) {
@@ -450,54 +457,59 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--radius", o.radius, "shell radius, as a fraction of |w|")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
-  app.add_option("--sigma", o.sigma,
-                 "Gaussian sigma per component, as a fraction of |w|; the default gives the "
-                 "shell's RMS magnitude")
-      ->check(CLI::PositiveNumber)
-      ->default_str("radius/sqrt(5)");
+  const CLI::Option* sigma =
+      app.add_option("--sigma", o.sigma,
+                     "with --sampler gaussian: sigma per component, as a fraction of |w|; the "
+                     "default gives the shell's RMS magnitude")
+          ->check(wpg_tool::positive())
+          ->default_str("radius/sqrt(5)");
   app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--baseline", o.baseline,
                  "none or moving-average[:GAMMA] (GAMMA default " +
                      wpg::detail::to_text(wpg::StrokeLearningParams{}.baseline_gamma) + ")")
       ->capture_default_str();
   app.add_option("--trials", o.trials, "total number of trials, including those before a resume")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole<std::uint64_t>(1))
       ->capture_default_str();
   app.add_option("--periods-per-trial", o.periods_per_trial, "periods recorded per trial, K")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::whole(1))
       ->capture_default_str();
   app.add_option("--settling-periods", o.settling_periods, "periods played before each trial, S")
-      ->check(CLI::NonNegativeNumber)
+      ->check(wpg_tool::whole(0))
       ->capture_default_str();
   app.add_option("--amplitude", o.amplitude, "peak heave A [m]")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--period", o.period, "flap period T [s]")
-      ->check(CLI::PositiveNumber)
+      ->check(wpg_tool::positive())
       ->capture_default_str();
   app.add_option("--init", o.init, "initial stroke: square, sine, triangle or W1,W2,W3,W4,W5")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seeds both the learner and the simulated plate")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
-  app.add_option("--log", o.log, "trial log (CSV)")->capture_default_str();
-  app.add_option("--checkpoint", o.checkpoint, "checkpoint file")->default_str("<log>.ckpt");
+  app.add_option("--log", o.log, "trial log (CSV)")->check(wpg_tool::path())->capture_default_str();
+  app.add_option("--checkpoint", o.checkpoint, "checkpoint file")
+      ->check(wpg_tool::path())
+      ->default_str("<log>.ckpt");
   app.add_flag("--resume", o.resume, "continue the run saved in --checkpoint");
   app.add_flag("--overwrite", o.overwrite, "replace an existing log and checkpoint");
   app.add_option("--plot", o.plot_dir,
-                 "write learning_curve.png and waveforms.png into DIR (default: no plots)");
+                 "write learning_curve.png and waveforms.png into DIR (default: no plots)")
+      ->check(wpg_tool::path());
   app.add_option("--plot-every", o.plot_every,
                  "with --plot: also redraw the PNGs every N trials during the run (0: only at "
                  "the end)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress display");
   try {
     app.parse(argc, argv);
-    check(o);
+    check(o, sigma->count() > 0);
   } catch (const CLI::ParseError& e) {
     return wpg_tool::exit_code(app, e);
   } catch (const UsageError& e) {
@@ -505,8 +517,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    for (const auto& file : {o.log, o.checkpoint})  // before anything is written
-      fs::create_directories(fs::absolute(file).parent_path());
     if (o.rig == "mock") {
       wpg::MockPlate plate({.seed = o.seed});
       return learn_on(plate, o);
