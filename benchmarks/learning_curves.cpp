@@ -54,7 +54,7 @@ Run learn(Optimizer optimizer, std::uint64_t seed, const wpg::LearnerParams& par
   run.w.push_back(optimizer.parameters());
   run.truth.push_back(true_reward(optimizer.parameters()));
   wpg::LearnerParams seeded = params;
-  seeded.seed = seed;
+  seeded.seed = wpg::learner_seed(seed);  // as wpg-learn --seed: apart from the plate's words
   wpg::Learner learner(plate, wpg::SymmetricStroke(), std::move(optimizer), seeded);
   const auto summary = learner.run([&](const wpg::TrialResult& r) {
     run.measured.push_back(r.status == wpg::TrialStatus::ok ? r.reward : kNaN);

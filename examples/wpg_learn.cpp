@@ -315,7 +315,7 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
                        {.trials = o.trials,
                         .periods_per_trial = o.periods_per_trial,
                         .settling_periods = o.settling_periods,
-                        .seed = o.seed,
+                        .seed = wpg::learner_seed(o.seed),
                         .config = o.fingerprint()});
   for (const auto& file : {o.log, o.checkpoint})  // once the Learner has checked the settings
     fs::create_directories(fs::absolute(file).parent_path());
@@ -489,7 +489,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--init", o.init, "initial stroke: square, sine, triangle or W1,W2,W3,W4,W5")
       ->capture_default_str();
-  app.add_option("--seed", o.seed, "seeds both the learner and the simulated plate")
+  app.add_option("--seed", o.seed,
+                 "seeds the simulated plate, as wpg-rig-sim --seed does, and the learner with a "
+                 "stream of its own, wpg::learner_seed(N)")
       ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_option("--log", o.log, "trial log (CSV)")->check(wpg_tool::path())->capture_default_str();

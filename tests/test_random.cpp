@@ -1,7 +1,9 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -57,6 +59,32 @@ TEST(Xoshiro256PlusPlus, JumpGivesADifferentStream) {
   for (int i = 0; i < 1000; ++i)
     equal += a() == b();
   EXPECT_EQ(equal, 0);
+}
+
+// wpg::stream_seed against the transcription in tests/reference/xoshiro_reference.py.
+TEST(StreamSeed, MatchesReference) {
+  EXPECT_EQ(wpg::stream_seed(1, 1), 5879349225658911476ULL);
+  EXPECT_EQ(wpg::stream_seed(1, 0), 10029422582870753883ULL);
+  EXPECT_EQ(wpg::stream_seed(0, 1), 7792259576135971849ULL);
+  EXPECT_EQ(wpg::stream_seed(~std::uint64_t{0}, 1), 14364322823883619429ULL);
+}
+
+// The generator of a seed and that of its stream 1 (a learner's and a plate's from one
+// `--seed`) draw no common word in their first 20000 draws, for each of the seeds 1..10;
+// generators from the same seed would share all of them.
+TEST(StreamSeed, StreamsShareNoWords) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    wpg::Rng plate(seed);
+    wpg::Rng learner(wpg::stream_seed(seed, 1));
+    std::vector<std::uint64_t> words(20000);
+    for (std::uint64_t& word : words)
+      word = plate();
+    std::sort(words.begin(), words.end());
+    int shared = 0;
+    for (int i = 0; i < 20000; ++i)
+      shared += std::binary_search(words.begin(), words.end(), learner()) ? 1 : 0;
+    EXPECT_EQ(shared, 0) << "seed " << seed;
+  }
 }
 
 template <class G>

@@ -13,13 +13,14 @@ namespace {
 
 using Parameters = wpg::SymmetricStroke::Parameters;
 
-// Online one-flap learning for 400 trials with seed s (learner and plate), as `wpg-learn --seed s`.
+// Online one-flap learning for 400 trials, seeded as `wpg-learn --seed s` seeds it: the plate with
+// s, the learner with wpg::learner_seed(s).
 Parameters learn(std::uint64_t seed) {
   const auto w0 = wpg::SymmetricStroke::square();
   wpg::MockPlate plate({.seed = seed});
   wpg::Learner learner(plate, wpg::SymmetricStroke(),
                        wpg::StrokeLearningParams{}.shell_optimizer(w0),
-                       {.trials = 400, .seed = seed});
+                       {.trials = 400, .seed = wpg::learner_seed(seed)});
   EXPECT_EQ(learner.run().reason, wpg::StopReason::completed);
   return learner.optimizer().parameters();
 }

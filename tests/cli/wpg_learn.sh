@@ -116,17 +116,19 @@ else
   echo "note: gnuplot is not installed; the --plot checks are skipped"
 fi
 
-# The default run writes the log it wrote before the Learner became generic (f48c527), byte for
-# byte: the SHA-256 of `wpg-learn --log L` (400 one-flap trials, seed 1) and of an episodic
-# Gaussian run, both taken from that commit's wpg-learn.
+# The default run writes the reference log, byte for byte: the SHA-256 of `wpg-learn --log L` (400
+# one-flap trials, seed 1) and of an episodic Gaussian run (seed 7), both taken from the wpg-learn
+# that gave the learner a stream of its own (plate seeded N, learner wpg::learner_seed(N)); they
+# were the same on two runs and in the Release and the dev build. f48c527's wpg-learn, which
+# seeded both with N, wrote other logs (SHA-256 cb2b2fc8... and bc3b391f...), so this fails on it.
 "$learn" --quiet --log "$dir/default.csv" || fail "the default run failed"
 sha=$(sha256sum "$dir/default.csv" | cut -d' ' -f1)
-[ "$sha" = cb2b2fc8e1c339285098cd8e4f9bddc7b36ea46571ec9520ff68325e53673c0a ] ||
+[ "$sha" = 738ef8653e055f23e4f54f6e6502ea8a7c67a822bf94247df3a8854da4ae8b38 ] ||
   fail "the default log changed: SHA-256 $sha"
 "$learn" --quiet --seed 7 --trials 60 --periods-per-trial 3 --settling-periods 2 \
   --sampler gaussian --log "$dir/gaussian.csv" || fail "the Gaussian run failed"
 sha=$(sha256sum "$dir/gaussian.csv" | cut -d' ' -f1)
-[ "$sha" = bc3b391faedb04cad8df7b7e561fbf80b8d11691850610c0093975045f2f1f35 ] ||
+[ "$sha" = 188e6932e8d91baf2657410e48d1be1f1470cc88bb268026df616293799cb330 ] ||
   fail "the episodic Gaussian log changed: SHA-256 $sha"
 
 # Resume after SIGKILL. Episodic trials make the run long enough to be killed midway.

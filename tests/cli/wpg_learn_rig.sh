@@ -62,13 +62,13 @@ start_sim && {
   cmp -s "$dir/mock.csv" "$dir/tcp.csv" || fail "the TCP log differs from the mock plate's"
 }
 
-# 1b. The default 400-trial run over TCP (rig seed 1, learner seed 1) writes, byte for byte, the
-# log that f48c527's wpg-learn wrote against its wpg-rig-sim (the same as its mock run's).
+# 1b. The default 400-trial run over TCP (rig seed 1, learner wpg::learner_seed(1)) writes, byte
+# for byte, the default mock run's reference log of wpg_learn.sh.
 sim_seed=1 start_sim && {
   timeout 120 "$learn" --quiet --rig "$addr" --log "$dir/default.csv" >"$dir/default.out" 2>&1 ||
     fail "the default TCP run failed: $(cat "$dir/default.out")"
   sha=$(sha256sum "$dir/default.csv" | cut -d' ' -f1)
-  [ "$sha" = cb2b2fc8e1c339285098cd8e4f9bddc7b36ea46571ec9520ff68325e53673c0a ] ||
+  [ "$sha" = 738ef8653e055f23e4f54f6e6502ea8a7c67a822bf94247df3a8854da4ae8b38 ] ||
     fail "the default TCP log changed: SHA-256 $sha"
 }
 

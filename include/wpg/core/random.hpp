@@ -116,6 +116,21 @@ class Xoshiro256PlusPlus {
 /// The engine wpg's executables and examples use.
 using Rng = Xoshiro256PlusPlus;
 
+/// The seed of stream `stream` of one user seed, for seeding several generators from one number
+/// (a Learner's and a MockPlate's, say) without their drawing the same words, as they would from
+/// the same seed: SplitMix64's output function of `seed + (stream + 1) * 0xd1b54a32d192ed03`
+/// (an odd constant other than the golden ratio 0x9e3779b97f4a7c15 that Rng's own seeding steps
+/// by). Rng(seed) and Rng(stream_seed(seed, k)) then start at unrelated points of the period of
+/// 2^256 - 1, so that their streams share no stretch of words in practice (tests/test_random.cpp
+/// checks their first 20000 draws). Deterministic and platform-independent, so that runs remain
+/// reproducible.
+constexpr std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
+  std::uint64_t z = seed + (stream + 1) * 0xd1b54a32d192ed03ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 namespace detail {
 
 /// A uniform double in [0, 1) with 53 random bits. Exact and stateless for engines with a full

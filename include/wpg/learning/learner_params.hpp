@@ -7,6 +7,7 @@
 #include <string>
 
 #include <wpg/core/error.hpp>
+#include <wpg/core/random.hpp>
 #include <wpg/policy/safety_envelope.hpp>
 #include <wpg/rig/rig_interface.hpp>
 
@@ -19,6 +20,14 @@ inline SafetyEnvelopeParams default_envelope(const RigLimits& limits) noexcept {
   return {.max_abs_z_m = limits.max_abs_z_m,
           .max_abs_velocity_m_s = 0.8 * limits.max_abs_velocity_m_s,
           .max_abs_acceleration_m_s2 = 0.8 * limits.max_abs_acceleration_m_s2};
+}
+
+/// The learner's seed when one user seed `seed` seeds both a simulated plate (MockPlate, with
+/// `seed` itself) and the Learner, as `wpg-learn --seed` and learning_curves do: stream 1 of it,
+/// stream_seed(seed, 1), so that the learner's perturbations never reuse the words the plate draws
+/// for its noise (from the same seed they would draw the very same words).
+constexpr std::uint64_t learner_seed(std::uint64_t seed) noexcept {
+  return stream_seed(seed, 1);
 }
 
 /// Parameters of Learner. The two modes of the paper are presets of the same fields:
@@ -35,7 +44,9 @@ struct LearnerParams {
   /// A run stops after this many consecutive recoverable rig faults, as if the last one were
   /// not recoverable.
   int max_consecutive_faults = 5;
-  /// Seed of the learner's generator, which draws the perturbations (the rig has its own).
+  /// Seed of the learner's generator, which draws the perturbations (the rig has its own). When
+  /// one number seeds both the learner and a simulated plate, give the plate the number and the
+  /// learner learner_seed() of it.
   std::uint64_t seed = 1;
   /// Limits on each candidate stroke's exact peaks; empty: default_envelope() of the rig's limits.
   std::optional<SafetyEnvelopeParams> envelope = std::nullopt;
