@@ -15,13 +15,12 @@ namespace {
 using wpg::ZeroPhaseLowPass;
 using wpg::ZeroPhaseLowPassParams;
 using wpg::testing::invalid_argument_message;
-constexpr double kPi = std::numbers::pi;
 
 // Amplitude response of the forward-backward digital Butterworth: one pass has
 // |H|^2 = 1 / (1 + (tan(pi f / fs) / tan(pi fc / fs))^(2N)) (bilinear transform of
 // 1 / (1 + (f / fc)^(2N)) with pre-warping); two passes multiply the amplitude by |H| twice.
 double filtfilt_gain(int order, double f, double fc, double fs) {
-  const double ratio = std::tan(kPi * f / fs) / std::tan(kPi * fc / fs);
+  const double ratio = std::tan(std::numbers::pi * f / fs) / std::tan(std::numbers::pi * fc / fs);
   return 1.0 / (1.0 + std::pow(ratio, 2.0 * order));
 }
 
@@ -36,7 +35,7 @@ Quadrature project(const Eigen::VectorXd& y, double f, double fs, Eigen::Index b
   double s = 0.0;
   double c = 0.0;
   for (Eigen::Index i = begin; i < end; ++i) {
-    const double phase = 2.0 * kPi * f * static_cast<double>(i) / fs;
+    const double phase = 2.0 * std::numbers::pi * f * static_cast<double>(i) / fs;
     s += y(i) * std::sin(phase);
     c += y(i) * std::cos(phase);
   }
@@ -47,7 +46,7 @@ Quadrature project(const Eigen::VectorXd& y, double f, double fs, Eigen::Index b
 Eigen::VectorXd sine(Eigen::Index n, double f, double fs) {
   Eigen::VectorXd y(n);
   for (Eigen::Index i = 0; i < n; ++i)
-    y(i) = std::sin(2.0 * kPi * f * static_cast<double>(i) / fs);
+    y(i) = std::sin(2.0 * std::numbers::pi * f * static_cast<double>(i) / fs);
   return y;
 }
 
@@ -96,8 +95,8 @@ TEST(ZeroPhaseLowPass, MatchesScipyFiltfiltOnAFixedSignal) {
   Eigen::VectorXd x(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / fs;
-    x(i) =
-        std::sin(2 * kPi * 7 * t) + 0.5 * std::cos(2 * kPi * 90 * t) + 3 * t + (i >= 120 ? 1 : 0);
+    x(i) = std::sin(2 * std::numbers::pi * 7 * t) + 0.5 * std::cos(2 * std::numbers::pi * 90 * t) +
+           3 * t + (i >= 120 ? 1 : 0);
   }
   for (const ScipyCase& c : kScipy) {
     ZeroPhaseLowPass filter({.order = c.order,
@@ -140,7 +139,7 @@ TEST(ZeroPhaseLowPass, AFilteredSineShowsNoLag) {
     Eigen::VectorXd y(n);
     filter.apply(sine(n, f, fs), y);
     const Quadrature q = project(y, f, fs, 1000, 2000);
-    const double lag_s = std::atan2(-q.cosine, q.sine) / (2.0 * kPi * f);
+    const double lag_s = std::atan2(-q.cosine, q.sine) / (2.0 * std::numbers::pi * f);
     EXPECT_LT(std::abs(lag_s), 1e-9) << "f = " << f << " Hz";
     // A single causal pass of the same filter lags by its group delay, milliseconds here: the
     // measurement above would see it.

@@ -20,7 +20,6 @@ namespace {
 using wpg::testing::recorded;
 
 using Parameters = wpg::SymmetricStroke::Parameters;
-constexpr double kPi = std::numbers::pi;
 
 wpg::MockPlateParams noise_free() {
   return wpg::MockPlateParams{}.noise_free();
@@ -37,8 +36,9 @@ std::vector<double> stroke_setpoints(const wpg::MockPlate& plate, const Paramete
 
 std::vector<double> sine_setpoints(const wpg::MockPlate& plate, double amplitude, double period) {
   std::vector<double> setpoints;
-  wpg::sample_trajectory([&](double t) { return amplitude * std::sin(2.0 * kPi * t / period); },
-                         period, plate.info(), setpoints);
+  wpg::sample_trajectory(
+      [&](double t) { return amplitude * std::sin(2.0 * std::numbers::pi * t / period); }, period,
+      plate.info(), setpoints);
   return setpoints;
 }
 
@@ -272,8 +272,8 @@ TEST(MockPlate, InertialWorkMatchesTheServosClosedForm) {
   const double amplitude = 0.03, period = 0.5;
   wpg::StrokeRecord record;
   run_ok(plate, sine_setpoints(plate, amplitude, period), period, 4, 6, record);
-  const double w = 2.0 * kPi / period;
-  const double wn = 2.0 * kPi * params.servo_bandwidth_hz;
+  const double w = 2.0 * std::numbers::pi / period;
+  const double wn = 2.0 * std::numbers::pi * params.servo_bandwidth_hz;
   const std::complex<double> s(0.0, w);
   const double gain = std::abs((wn * wn + 2.0 * params.servo_damping * wn * s) /
                                (s * s + 2.0 * params.servo_damping * wn * s + wn * wn));

@@ -13,7 +13,6 @@ namespace {
 using wpg::Index;
 using wpg::PeriodWindow;
 using wpg::testing::invalid_argument_message;
-constexpr double kPi = std::numbers::pi;
 
 // A non-uniform grid: t_i = i h + 0.3 h sin(1.7 i), strictly increasing.
 Eigen::VectorXd jittered_times(Index n, double h) {
@@ -39,14 +38,15 @@ TEST(Differentiate, IsSecondOrderOnASine) {
   double previous = 0.0;
   for (Index n : {101, 201, 401}) {
     const double h = 1.0 / static_cast<double>(n - 1);
+    const double omega = 2.0 * std::numbers::pi;
     Eigen::VectorXd y(n), dydt(n);
     for (Index i = 0; i < n; ++i)
-      y(i) = std::sin(2.0 * kPi * static_cast<double>(i) * h);
+      y(i) = std::sin(omega * static_cast<double>(i) * h);
     wpg::differentiate([h](Index i) { return static_cast<double>(i) * h; }, y, dydt);
     double error = 0.0;
     for (Index i = 0; i < n; ++i) {
-      error = std::max(
-          error, std::abs(dydt(i) - 2.0 * kPi * std::cos(2.0 * kPi * static_cast<double>(i) * h)));
+      error =
+          std::max(error, std::abs(dydt(i) - omega * std::cos(omega * static_cast<double>(i) * h)));
     }
     if (previous > 0.0) {
       EXPECT_NEAR(previous / error, 4.0, 0.3) << n;
@@ -61,7 +61,7 @@ TEST(IntegratePeriods, PeriodicRuleIntegratesSinSquaredExactlyOverTfsSamples) {
   const double fs = 1000.0;
   Eigen::VectorXd y(n);
   for (Index i = 0; i < n; ++i)
-    y(i) = std::pow(std::sin(2.0 * kPi * static_cast<double>(i) / fs), 2);
+    y(i) = std::pow(std::sin(2.0 * std::numbers::pi * static_cast<double>(i) / fs), 2);
   Eigen::VectorXd per(1);
   const double total = wpg::integrate_periods([fs](Index i) { return static_cast<double>(i) / fs; },
                                               y, PeriodWindow{0.0, 1.0, 1}, per);

@@ -10,8 +10,8 @@ namespace {
 
 // Reference values: tests/reference/spline_reference.py (scipy CubicSpline, bc_type='periodic').
 // Each row is (t, S(t), S'(t), S''(t)).
-// kStroke: period 1.0, knots [0.0, 0.2, 0.9, 1.0, 0.4, -0.3, 0.0, -0.2, -0.9, -1.0, -0.4, 0.3]
-constexpr double kStroke[][4] = {
+// kStrokeKnots: period 1.0, knots [0.0, 0.2, 0.9, 1.0, 0.4, -0.3, 0.0, -0.2, -0.9, -1.0, -0.4, 0.3]
+constexpr double kStrokeKnots[][4] = {
     {0.0, 0.0, -3.1846153846153804, 149.53846153846143},
     {0.013, -0.028968422399999954, -1.2877897846153816, 142.28086153846144},
     {0.1, 0.33446153846153853, 8.667692307692308, 56.49230769230774},
@@ -56,7 +56,7 @@ void expect_matches_reference(const wpg::PeriodicCubicSpline<K>& spline,
 TEST(PeriodicCubicSpline, MatchesScipyWithFixedKnotCount) {
   wpg::Vector<12> y;
   y << 0.0, 0.2, 0.9, 1.0, 0.4, -0.3, 0.0, -0.2, -0.9, -1.0, -0.4, 0.3;
-  expect_matches_reference(wpg::PeriodicCubicSpline<12>(1.0, y), kStroke);
+  expect_matches_reference(wpg::PeriodicCubicSpline<12>(1.0, y), kStrokeKnots);
 }
 
 TEST(PeriodicCubicSpline, MatchesScipyWithDynamicKnotCount) {

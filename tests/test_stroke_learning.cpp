@@ -24,7 +24,7 @@ Parameters learn(std::uint64_t seed) {
   return learner.optimizer().parameters();
 }
 
-double steady_reward(const Parameters& w) {
+double noise_free_reward(const Parameters& w) {
   const auto z = wpg::SymmetricStroke().waveform(w);
   return wpg::steady_state_truth(wpg::MockPlateParams{}.noise_free(), z, z.period()).value().reward;
 }
@@ -51,7 +51,7 @@ TEST(StrokeLearning, DefaultsReachNinetyFivePercentOfTheOptimumWithin400Trials) 
   std::vector<Parameters> directions;
   for (std::uint64_t seed = 1; seed <= 10; ++seed) {
     const Parameters w = learn(seed);
-    const double reward = steady_reward(w);
+    const double reward = noise_free_reward(w);
     std::printf("seed %2llu: reward %.4f (%.1f %% of the optimum)\n",
                 static_cast<unsigned long long>(seed), reward, 100.0 * reward / optimum.reward);
     if (reward >= 0.95 * optimum.reward) {

@@ -8,7 +8,7 @@
 
 namespace {
 
-const wpg::SymmetricStroke kStroke({.amplitude_m = 0.04, .period_s = 1.25});
+const wpg::SymmetricStroke kStrokeUnderTest({.amplitude_m = 0.04, .period_s = 1.25});
 
 TEST(SymmetricStroke, KnotLayoutFollowsThePaper) {
   wpg::Vector<5> w;
@@ -22,7 +22,7 @@ TEST(SymmetricStroke, KnotLayoutFollowsThePaper) {
     EXPECT_EQ(y(7 + i), -w(i));
   }
   // The waveform passes through the scaled knots at t = kT/12 and is odd about T/2.
-  const auto z = kStroke.waveform(w);
+  const auto z = kStrokeUnderTest.waveform(w);
   const double scale = z(1.25 * 3.0 / 12.0) / w(2);
   for (int k = 0; k <= 12; ++k) {
     const double t = 1.25 * k / 12.0;
@@ -38,7 +38,7 @@ TEST(SymmetricStroke, ExactPeakEqualsTheAmplitude) {
   for (const auto& w :
        {wpg::SymmetricStroke::square(), wpg::SymmetricStroke::sine(),
         wpg::SymmetricStroke::triangle(), wpg::Vector<5>(0.3, -1.0, 2.0, 0.1, 0.7)}) {
-    const auto z = kStroke.waveform(w);
+    const auto z = kStrokeUnderTest.waveform(w);
     EXPECT_NEAR(z.amplitude(), 0.04, 1e-15);
     double dense = 0.0;
     for (int i = 0; i < 100000; ++i)
@@ -50,13 +50,13 @@ TEST(SymmetricStroke, ExactPeakEqualsTheAmplitude) {
 
 TEST(SymmetricStroke, PresetsHaveTheirShapes) {
   // Sine: knots on sin(2 pi k/12), so the spline is within spline error of the sine.
-  const auto sine = kStroke.waveform(wpg::SymmetricStroke::sine());
+  const auto sine = kStrokeUnderTest.waveform(wpg::SymmetricStroke::sine());
   for (int i = 0; i < 50; ++i) {
     const double t = 1.25 * i / 50.0;
     EXPECT_NEAR(sine(t), 0.04 * std::sin(2.0 * std::numbers::pi * t / 1.25), 0.04 * 5e-3);
   }
   // Triangle: nearly constant speed away from the corners at T/4 and 3T/4.
-  const auto triangle = kStroke.waveform(wpg::SymmetricStroke::triangle());
+  const auto triangle = kStrokeUnderTest.waveform(wpg::SymmetricStroke::triangle());
   const double nominal = 4.0 * 0.04 / 1.25;
   for (double fraction : {0.0, 0.05, 0.45, 0.5, 0.55}) {
     EXPECT_NEAR(std::abs(triangle.velocity(1.25 * fraction)), nominal, 0.06 * nominal);
@@ -68,16 +68,16 @@ TEST(SymmetricStroke, PresetsHaveTheirShapes) {
       sum += std::abs(z(z.period() * i / 1000.0));
     return sum / 1000.0;
   };
-  const auto square = kStroke.waveform(wpg::SymmetricStroke::square());
+  const auto square = kStrokeUnderTest.waveform(wpg::SymmetricStroke::square());
   EXPECT_GT(mean_abs(square), mean_abs(sine));
   EXPECT_GT(mean_abs(sine), mean_abs(triangle));
 }
 
 TEST(SymmetricStroke, WaveformIsInvariantToPositiveScalingOfW) {
   const wpg::Vector<5> w(0.3, -1.0, 2.0, 0.1, 0.7);
-  const auto reference = kStroke.waveform(w);
+  const auto reference = kStrokeUnderTest.waveform(w);
   for (double c : {1e-6, 0.5, 3.0, 1e6}) {
-    const auto scaled = kStroke.waveform(c * w);
+    const auto scaled = kStrokeUnderTest.waveform(c * w);
     for (int i = 0; i < 64; ++i) {
       const double t = 1.25 * i / 64.0;
       EXPECT_NEAR(scaled(t), reference(t), 1e-15);
@@ -85,7 +85,7 @@ TEST(SymmetricStroke, WaveformIsInvariantToPositiveScalingOfW) {
     }
   }
   // A negative scale mirrors z, which is the same stroke half a period later.
-  const auto mirrored = kStroke.waveform(-w);
+  const auto mirrored = kStrokeUnderTest.waveform(-w);
   for (double t : {0.0, 0.3, 0.9})
     EXPECT_NEAR(mirrored(t), reference(t + 0.625), 1e-15);
 }
@@ -94,7 +94,7 @@ TEST(SymmetricStroke, WaveformIsInvariantToPositiveScalingOfW) {
 // waveform after each update is the one of the renormalised w; without it, |w| drifts upward.
 TEST(SymmetricStroke, FixedNormKeepsTheUpdateOnTheSphere) {
   const auto objective = [](const wpg::Vector<5>& w) {
-    const auto z = kStroke.waveform(w);
+    const auto z = kStrokeUnderTest.waveform(w);
     double sum = 0.0;  // mean squared speed: minimised by the triangle (sec. 7)
     for (int i = 0; i < 240; ++i)
       sum += std::pow(z.velocity(1.25 * i / 240.0), 2);
@@ -120,9 +120,9 @@ TEST(SymmetricStroke, TinyAndHugeWGiveTheSameStroke) {
   // Only the direction of w matters; A / peak must not overflow for a tiny w (or vanish for a
   // huge one) on the way.
   const wpg::Vector<5> w = wpg::SymmetricStroke::triangle();
-  const auto reference = kStroke.waveform(w);
+  const auto reference = kStrokeUnderTest.waveform(w);
   for (double scale : {1e-310, 1e-300, 1e300}) {
-    const auto z = kStroke.waveform(scale * w);
+    const auto z = kStrokeUnderTest.waveform(scale * w);
     EXPECT_NEAR(z.amplitude(), 0.04, 1e-16) << scale;
     for (int k = 0; k < 50; ++k) {
       const double t = 1.25 * k / 50.0;
@@ -154,7 +154,7 @@ TEST(SafetyEnvelope, AStrokeAtExactlyTheLimitPassesAndOneAboveItDoesNot) {
 }
 
 TEST(SafetyEnvelope, NamesTheFirstLimitBrokenWithTheExactPeak) {
-  const auto z = kStroke.waveform(wpg::SymmetricStroke::square());
+  const auto z = kStrokeUnderTest.waveform(wpg::SymmetricStroke::square());
   const auto velocity = wpg::SafetyEnvelope({.max_abs_velocity_m_s = 0.5 * z.peak_velocity(),
                                              .max_abs_acceleration_m_s2 = 1e12})
                             .check(z);
@@ -176,12 +176,12 @@ TEST(SymmetricStroke, RejectsBadInput) {
   EXPECT_THROW(wpg::SymmetricStroke({.period_s = std::numeric_limits<double>::infinity()}),
                wpg::InvalidArgument);
   try {
-    (void)kStroke.waveform(wpg::Vector<5>::Zero());
+    (void)kStrokeUnderTest.waveform(wpg::Vector<5>::Zero());
     FAIL() << "expected InvalidArgument";
   } catch (const wpg::InvalidArgument& e) {
     EXPECT_STREQ(e.what(), "SymmetricStroke: w must be non-zero (got 0)");
   }
-  EXPECT_THROW((void)kStroke.waveform(wpg::Vector<5>(0, 1, std::nan(""), 0, 0)),
+  EXPECT_THROW((void)kStrokeUnderTest.waveform(wpg::Vector<5>(0, 1, std::nan(""), 0, 0)),
                wpg::InvalidArgument);
 }
 
