@@ -8,6 +8,8 @@ option(WPG_BUILD_BENCHMARKS "Build the wpg benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_EXAMPLES "Build the wpg examples and executables" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see scripts/run-fuzz.sh)" OFF)
 option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_UNITY_BUILD_TESTS
+       "Compile the test files as one translation unit (OFF: one per file, for editing a test)" ON)
 option(WPG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors in wpg's own targets" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

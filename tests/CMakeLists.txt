@@ -1,15 +1,33 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One GoogleTest executable per component: tests/test_<component>.cpp.
+# The GoogleTest files tests/test_<component>.cpp, one per component, make one executable,
+# wpg_tests. With WPG_UNITY_BUILD_TESTS (the default) they compile as one translation unit, so
+# Eigen, GoogleTest and wpg are parsed, and the templates the files have in common instantiated,
+# once rather than once per file: a third of the CPU time. Names at namespace scope, even in an
+# unnamed namespace, must therefore differ from one test file to another.
+# The files that replace the global operator new (support/allocation_counter.hpp) remain programs
+# of their own.
+set(WPG_OWN_PROGRAM_TESTS test_allocation test_cost_of_transport test_rig_conformance)
 file(GLOB WPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+set(WPG_UNITY_TEST_SOURCES)
 foreach(source IN LISTS WPG_TEST_SOURCES)
   get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                       PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(name IN_LIST WPG_OWN_PROGRAM_TESTS)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                         PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  else()
+    list(APPEND WPG_UNITY_TEST_SOURCES ${source})
+  endif()
 endforeach()
+add_executable(wpg_tests ${WPG_UNITY_TEST_SOURCES})
+set_target_properties(wpg_tests PROPERTIES UNITY_BUILD ${WPG_UNITY_BUILD_TESTS}
+                                           UNITY_BUILD_BATCH_SIZE 0)
+target_link_libraries(wpg_tests PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
+gtest_discover_tests(wpg_tests DISCOVERY_MODE PRE_TEST
+                     PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 
 # The trial log and checkpoint once more on the standard-C++ path of detail/file_io.hpp, the one a
 # non-POSIX system compiles.

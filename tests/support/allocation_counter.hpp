@@ -1,7 +1,8 @@
 // Replaces the global operator new and delete with versions that count the allocations of each
 // thread, for the tests and benchmarks that show a loop allocates nothing (a helper thread, such
 // as an in-process rig emulator, does not disturb the count of the thread under test). Include it
-// in exactly one source file of a program (each test and benchmark is its own program). Eigen
+// in exactly one source file of a program: a test that includes it is a program of its own, listed
+// in WPG_OWN_PROGRAM_TESTS of tests/CMakeLists.txt, and so is each benchmark. Eigen
 // allocates through malloc, not operator new: define EIGEN_RUNTIME_NO_MALLOC and use
 // Eigen::internal::set_is_malloc_allowed to guard those.
 #pragma once
