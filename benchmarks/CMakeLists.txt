@@ -8,6 +8,8 @@ foreach(source IN LISTS WPG_BENCH_SOURCES)
   target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings benchmark::benchmark_main
                                         Threads::Threads)
 endforeach()
+# bench_mock_plate counts allocations per flap (tests/support/allocation_counter.hpp).
+target_sources(bench_mock_plate PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
 
 # MockPlate tools: the figures of docs/mock-plate.md and the optimum search. Every tool links
 # wpg_tool: CLI11 and <wpg_tool.hpp> (--version, exit codes).

@@ -4,27 +4,17 @@ include(GoogleTest)
 # The GoogleTest files tests/test_<component>.cpp, one per component, make one executable,
 # wpg_tests. With WPG_UNITY_BUILD_TESTS (the default) they compile as one translation unit, so
 # Eigen, GoogleTest and wpg are parsed, and the templates the files have in common instantiated,
-# once rather than once per file: a third of the CPU time. Names at namespace scope, even in an
-# unnamed namespace, must therefore differ from one test file to another.
-# The files that replace the global operator new (support/allocation_counter.hpp) remain programs
-# of their own.
-set(WPG_OWN_PROGRAM_TESTS test_allocation test_cost_of_transport test_rig_conformance)
+# once rather than once per file (docs/performance.md, "Building the tests"). Names at namespace
+# scope, even in an unnamed namespace, must therefore differ from one test file to another.
+# The program counts its allocations (support/allocation_counter.cpp replaces operator new) and
+# has Eigen's runtime malloc check compiled in, for the tests that show a loop allocates nothing.
 file(GLOB WPG_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-set(WPG_UNITY_TEST_SOURCES)
-foreach(source IN LISTS WPG_TEST_SOURCES)
-  get_filename_component(name ${source} NAME_WE)
-  if(name IN_LIST WPG_OWN_PROGRAM_TESTS)
-    add_executable(${name} ${source})
-    target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                         PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
-  else()
-    list(APPEND WPG_UNITY_TEST_SOURCES ${source})
-  endif()
-endforeach()
-add_executable(wpg_tests ${WPG_UNITY_TEST_SOURCES})
+add_executable(wpg_tests ${WPG_TEST_SOURCES} support/allocation_counter.cpp)
+set_source_files_properties(support/allocation_counter.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 set_target_properties(wpg_tests PROPERTIES UNITY_BUILD ${WPG_UNITY_BUILD_TESTS}
                                            UNITY_BUILD_BATCH_SIZE 0)
+target_compile_definitions(wpg_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(wpg_tests PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
 gtest_discover_tests(wpg_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

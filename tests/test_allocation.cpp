@@ -1,8 +1,10 @@
 // Shows that the learning loop's building blocks allocate nothing once constructed when the
 // dimension is fixed. Two guards: a replaced global operator new counts every C++ allocation, and
-// Eigen's own runtime check (EIGEN_RUNTIME_NO_MALLOC) aborts on any Eigen heap allocation, which
-// goes through malloc rather than operator new.
-#define EIGEN_RUNTIME_NO_MALLOC
+// Eigen's own runtime check (EIGEN_RUNTIME_NO_MALLOC, defined for wpg_tests by tests/CMakeLists.txt)
+// aborts on any Eigen heap allocation, which goes through malloc rather than operator new.
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#error "compile with EIGEN_RUNTIME_NO_MALLOC (tests/CMakeLists.txt defines it for wpg_tests)"
+#endif
 #include <cstdlib>
 #include <filesystem>
 #include <string>

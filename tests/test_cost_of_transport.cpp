@@ -1,6 +1,8 @@
 // CostOfTransport against closed forms on known signals, with and without encoder quantisation
 // and load-cell noise; zero and backward travel; no energy; bad input; no allocation once warm.
-#define EIGEN_RUNTIME_NO_MALLOC
+#ifndef EIGEN_RUNTIME_NO_MALLOC
+#error "compile with EIGEN_RUNTIME_NO_MALLOC (tests/CMakeLists.txt defines it for wpg_tests)"
+#endif
 #include <cmath>
 #include <cstdlib>
 #include <functional>

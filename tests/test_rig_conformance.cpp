@@ -742,16 +742,17 @@ TEST(PlateDriver, ASilentPeerFailsTheHandshakeWithinItsTimeout) {
 // ----- learning through the driver -----
 
 using Optimizer = wpg::ShellWeightPerturbation<5>;
-Optimizer make_optimizer() {
+Optimizer make_conformance_optimizer() {
   const auto w0 = wpg::SymmetricStroke::square();
   return Optimizer(w0, wpg::ShellSampler<5>(0.04 * w0.norm()),
                    {.learning_rate = 0.5, .goal = wpg::Goal::maximize, .fixed_norm = w0.norm()});
 }
-const wpg::SymmetricStroke kStroke({.amplitude_m = 0.03, .period_s = 1.0});
+const wpg::SymmetricStroke kConformanceStroke({.amplitude_m = 0.03, .period_s = 1.0});
 
 template <class Rig>
 wpg::RunSummary learn(Rig& rig, const fs::path& log, std::uint64_t trials, bool resume = false) {
-  wpg::Learner learner(rig, kStroke, make_optimizer(), {.trials = trials, .seed = kSeed});
+  wpg::Learner learner(rig, kConformanceStroke, make_conformance_optimizer(),
+                       {.trials = trials, .seed = kSeed});
   learner.set_log(log);
   learner.set_checkpoint(fs::path(log) += ".ckpt");
   if (resume)
