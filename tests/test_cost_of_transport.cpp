@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "support/allocation_counter.hpp"
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/rig/mock_plate.hpp>

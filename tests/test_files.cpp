@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/error_message.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/learning/checkpoint.hpp>
 #include <wpg/learning/trial_log.hpp>
@@ -38,18 +39,6 @@ std::string files_test_sealed(const std::string& body) {
   const std::string text = "wpg.checkpoint 3\n" + body;
   const auto hex = Fnv::hex(Fnv::of(text));
   return text + "checksum fnv1a64 " + std::string(hex.data(), hex.size()) + "\nend\n";
-}
-
-/// The message of the exception `f` throws as E ("" and a test failure if none).
-template <class E, class F>
-std::string files_test_error(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
 }
 
 wpg::TrialResult result(std::uint64_t trial, double reward) {
@@ -209,7 +198,7 @@ TEST(Checkpoint, AnotherFormatVersionOrNoFileIsRefusedByName) {
   for (const char* version : {"1", "2"}) {
     std::ofstream(path) << "wpg.checkpoint " << version << "\nstate 1\n";
     const wpg::Checkpoint checkpoint(path);
-    EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::FormatError>([&] {
                 checkpoint.load([](std::istream&, const std::string&) {});
               }).find(std::string("format version ") + version + ", but this wpg reads version 3"),
               std::string::npos);
@@ -249,19 +238,19 @@ TEST(Checkpoint, ATornTrailedOrEditedFileIsRefusedByName) {
   EXPECT_EQ(load(whole), "12");
   for (std::size_t length = 0; length < whole.size(); ++length) {
     const std::string message =
-        files_test_error<wpg::FormatError>([&] { (void)load(whole.substr(0, length)); });
+        wpg::testing::error_message<wpg::FormatError>([&] { (void)load(whole.substr(0, length)); });
     EXPECT_NE(message.find("torn or edited checkpoint"), std::string::npos)
         << "length " << length << ": " << message;
   }
   for (const std::string& bad :
        {whole + "x", whole + "\n", whole.substr(0, 22) + "3" + whole.substr(23)}) {
-    EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::FormatError>([&] {
                 (void)load(bad);
               }).find("resume from a backup or start a new run"),
               std::string::npos)
         << bad;
   }
-  EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+  EXPECT_NE(wpg::testing::error_message<wpg::FormatError>([&] {
               std::ofstream(path) << files_test_sealed("trial 1\nextra\n");
               wpg::Checkpoint(path).load([](std::istream& is, const std::string&) {
                 std::string s;
@@ -285,11 +274,11 @@ TEST(TrialLog, APathThatIsNotARegularFileIsRefusedEvenWhenOverwriting) {
         std::pair{"fifo.csv", "a FIFO"}}) {
     wpg::TrialLog log(3, kSpeed);
     const std::string message =
-        files_test_error<wpg::IoError>([&] { log.create(dir.path / name, true); });
+        wpg::testing::error_message<wpg::IoError>([&] { log.create(dir.path / name, true); });
     EXPECT_NE(message.find(std::string("is ") + kind + ", not a regular file"), std::string::npos)
         << message;
     EXPECT_FALSE(std::filesystem::exists(dir.path / (std::string(name) + ".tmp"))) << name;
-    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::IoError>([&] {
                 wpg::Checkpoint checkpoint(dir.path / name);
               }).find(kind),
               std::string::npos);
@@ -323,7 +312,7 @@ TEST(TrialLog, APlantedLinkAtATemporaryNameIsNeverFollowed) {
   log.create(log_path, true);
   EXPECT_FALSE(std::filesystem::exists(dir.path / "log.csv.tmp"));
   std::filesystem::create_directory(dir.path / "other.ckpt.tmp");  // not stale: refused
-  EXPECT_NE(files_test_error<wpg::IoError>([&] {
+  EXPECT_NE(wpg::testing::error_message<wpg::IoError>([&] {
               wpg::Checkpoint(dir.path / "other.ckpt").save([](std::ostream&) {});
             }).find("temporary file '"),
             std::string::npos);
@@ -346,7 +335,7 @@ TEST(TrialLog, ResumeRefusesALogWhoseRowsAreNotTheCheckpointedOnes) {
   const std::string edited = text.replace(text.rfind("\n3,"), 3, "\n4,");  // the trial column
   std::ofstream(path) << edited;
   wpg::TrialLog log(3, kSpeed);
-  EXPECT_NE(files_test_error<wpg::FormatError>([&] {
+  EXPECT_NE(wpg::testing::error_message<wpg::FormatError>([&] {
               log.resume(path, 3, digest);
             }).find("are not the ones the checkpoint covers"),
             std::string::npos);
@@ -359,7 +348,7 @@ TEST(FileIo, RequireDistinctNamesTwoOutputsOnOnePath) {
   const wpg::detail::OutputName outputs[] = {{"trial log", dir.path / "x.csv"},
                                              {"checkpoint", dir.path / "y.ckpt"},
                                              {"plot data", dir.path / "." / "x.csv"}};
-  EXPECT_NE(files_test_error<wpg::InvalidArgument>([&] {
+  EXPECT_NE(wpg::testing::error_message<wpg::InvalidArgument>([&] {
               wpg::detail::require_distinct(outputs);
             }).find("trial log '" + (dir.path / "x.csv").string() + "' and plot data"),
             std::string::npos);
@@ -376,7 +365,7 @@ TEST(Checkpoint, ASecondCheckpointOnTheSameFileIsRefusedWhileTheFirstLives) {
   {
     wpg::Checkpoint first(path);
     first.save([](std::ostream& os) { os << "state 1\n"; });
-    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::IoError>([&] {
                 wpg::Checkpoint second(path);
               }).find("is in use by another run"),
               std::string::npos);
@@ -387,7 +376,7 @@ TEST(Checkpoint, ASecondCheckpointOnTheSameFileIsRefusedWhileTheFirstLives) {
     resumed.save([](std::ostream& os) { os << "state 2\n"; });
     std::filesystem::remove(dir.path / "run.ckpt.tmp");
     std::ofstream(dir.path / "run.ckpt.tmp") << "planted\n";
-    EXPECT_NE(files_test_error<wpg::IoError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::IoError>([&] {
                 resumed.save([](std::ostream& os) { os << "state 3\n"; });
               }).find("was removed or replaced by another program"),
               std::string::npos);

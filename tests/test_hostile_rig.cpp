@@ -249,7 +249,9 @@ TEST(HostileRig, AnotherProtocolVersionIsRefusedByName) {
     (void)answer_hello(link, until, {.version = p::kVersion + 1});
   });
   const auto [what, took] = hello_failure(rig.address());
-  EXPECT_TRUE(contains(what, "speaks protocol version 2, this driver version 1")) << what;
+  const std::string expected = "speaks protocol version " + std::to_string(p::kVersion + 1) +
+                               ", this driver version " + std::to_string(p::kVersion);
+  EXPECT_TRUE(contains(what, expected)) << what;
   EXPECT_LT(took, kHelloDeadline + 1.0);
 }
 

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "analytic_rig.hpp"
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/wpg.hpp>
 
@@ -34,18 +34,6 @@ void learner_test_edit_checkpoint(const fs::path& checkpoint, Edit&& edit) {
   std::string state = text.substr(begin, text.rfind("checksum ") - begin);
   edit(state);
   wpg::Checkpoint(checkpoint).save([&](std::ostream& os) { os << state; });
-}
-
-/// The message of the exception `f` throws as E ("" and a test failure if none).
-template <class E, class F>
-std::string learner_test_error(F&& f) {
-  try {
-    f();
-  } catch (const E& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no exception";
-  return "";
 }
 
 Optimizer make_optimizer() {
@@ -419,7 +407,8 @@ TEST(Learner, ATornCheckpointIsNeverResumed) {
     std::ofstream(dir.path / "run.ckpt", std::ios::binary | std::ios::trunc) << text;
     Learner learner(rig, kStroke, make_optimizer(), params);
     learner.set_checkpoint(dir.path / "run.ckpt");
-    const std::string message = learner_test_error<wpg::FormatError>([&] { learner.resume(); });
+    const std::string message =
+        wpg::testing::error_message<wpg::FormatError>([&] { learner.resume(); });
     accepted += message.find("torn or edited checkpoint") == std::string::npos;
   }
   EXPECT_EQ(accepted, 0u);
@@ -453,7 +442,7 @@ TEST(Learner, ResumeRefusesALogTheCheckpointDoesNotCover) {
     learner.set_log(dir.path / "a.csv");
     learner.set_checkpoint(dir.path / "a.ckpt");
     learner.resume();
-    EXPECT_NE(learner_test_error<wpg::FormatError>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::FormatError>([&] {
                 (void)learner.run();
               }).find("are not the ones the checkpoint covers"),
               std::string::npos);
@@ -473,7 +462,7 @@ TEST(Learner, RefusesALogAndACheckpointOnOnePath) {
         std::pair{x, dir.path / "sub" / ".." / "x.csv"}}) {
     Learner learner(rig, kStroke, make_optimizer(), {.trials = 2});
     learner.set_log(log);
-    EXPECT_NE(learner_test_error<wpg::InvalidArgument>([&] {
+    EXPECT_NE(wpg::testing::error_message<wpg::InvalidArgument>([&] {
                 learner.set_checkpoint(checkpoint);
               }).find("are the same file"),
               std::string::npos);
@@ -493,7 +482,7 @@ TEST(Learner, ASecondLearnerOnTheSameCheckpointIsRefused) {
   first.set_checkpoint(dir.path / "run.ckpt");
   (void)first.run();
   Learner second(rig, kStroke, make_optimizer(), {.trials = 4});
-  EXPECT_NE(learner_test_error<wpg::IoError>([&] {
+  EXPECT_NE(wpg::testing::error_message<wpg::IoError>([&] {
               second.set_checkpoint(dir.path / "run.ckpt");
             }).find("is in use by another run"),
             std::string::npos);

@@ -23,7 +23,7 @@
 #include <gtest/gtest.h>
 
 #include "support/allocation_counter.hpp"
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>

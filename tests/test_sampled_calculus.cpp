@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include <wpg/reward/sampled_calculus.hpp>
 
 namespace {

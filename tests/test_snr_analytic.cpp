@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {

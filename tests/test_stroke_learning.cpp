@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "mock_plate_optimum.hpp"
-#include "support/invalid_argument.hpp"
+#include "support/error_message.hpp"
 #include <wpg/wpg.hpp>
 
 namespace {

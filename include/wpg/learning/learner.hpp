@@ -11,6 +11,7 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -139,8 +140,8 @@ class Learner {
   void set_checkpoint(std::filesystem::path path) {
     if (!m_log_path.empty())
       require_distinct_files(m_log_path, path);
-    m_checkpoint.reset();
-    m_checkpoint.emplace(std::move(path), m_params.durable);
+    m_checkpoint.reset();  // its lock first: `path` may be the same file
+    m_checkpoint = std::make_unique<Checkpoint>(std::move(path), m_params.durable);
   }
 
   /// Restores the state from the checkpoint file set by set_checkpoint(). Throws FormatError if
@@ -434,7 +435,7 @@ class Learner {
   TrialLog m_log;
   std::filesystem::path m_log_path;
   bool m_overwrite_log = false;
-  std::optional<Checkpoint> m_checkpoint;
+  std::unique_ptr<Checkpoint> m_checkpoint;  // (an optional trips GCC 12's maybe-uninitialized)
 };
 
 /// A learner of the rig's own cost of transport, CostOfTransport::of_rig(rig.info()).

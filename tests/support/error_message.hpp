@@ -1,4 +1,4 @@
-// The message of the wpg::InvalidArgument a callable throws, for the tests of bad input.
+// The message of the exception a callable throws, for the tests of bad input.
 #pragma once
 
 #include <string>
@@ -11,16 +11,23 @@
 
 namespace wpg::testing {
 
-/// What f() throws as wpg::InvalidArgument, or "no exception" if it returns. Any other
-/// exception propagates, which fails the test.
-template <class F>
-std::string invalid_argument_message(F&& f) {
+/// The message of what f() throws as E; a test failure and "no exception" if it returns. Any
+/// other exception propagates, which fails the test.
+template <class E, class F>
+std::string error_message(F&& f) {
   try {
     std::forward<F>(f)();
-  } catch (const wpg::InvalidArgument& e) {
+  } catch (const E& e) {
     return e.what();
   }
+  ADD_FAILURE() << "no exception";
   return "no exception";
+}
+
+/// What f() throws as wpg::InvalidArgument (error_message()).
+template <class F>
+std::string invalid_argument_message(F&& f) {
+  return error_message<wpg::InvalidArgument>(std::forward<F>(f));
 }
 
 /// Expects f() to throw wpg::InvalidArgument with `fragment` in its message.
