@@ -567,10 +567,11 @@ int main(int argc, char** argv) {
       return learn_on(plate, o);
     }
     // A rig controller (or wpg-rig-sim) behind the rig protocol, docs/protocol.md.
-    wpg::PlateDriver driver = [&] {
+    const wpg::PlateDriverParams params;
+    wpg::Transport transport = [&] {
       try {
-        return wpg::PlateDriver::open(o.rig);
-      } catch (const wpg::IoError& e) {  // no connection or no handshake: say what to try
+        return wpg::open_transport(o.rig, std::chrono::milliseconds(params.connect_timeout_ms));
+      } catch (const wpg::IoError& e) {  // nothing there: say what to try
         const bool tcp = o.rig.rfind("tcp://", 0) == 0;
         throw std::runtime_error(
             std::string(e.what()) + "\n  hint: is the rig controller running" +
@@ -580,6 +581,7 @@ int main(int argc, char** argv) {
                    "and prints the serial:PATH to pass as --rig."));
       }
     }();
+    wpg::PlateDriver driver(std::move(transport), params);  // a refused hello speaks for itself
     return learn_on(driver, o);
   } catch (const wpg::InvalidArgument& e) {
     std::fprintf(stderr, "wpg-learn: %s\n", e.what());

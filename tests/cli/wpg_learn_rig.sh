@@ -186,6 +186,8 @@ start_sim --idle-timeout-ms 400 && {
   [ "$code" -eq 1 ] || fail "a second client exited with $code, expected 1"
   grep -qF "refused the connection: busy" "$dir/busy.out" ||
     fail "the second client was not told busy: $(cat "$dir/busy.out")"
+  ! grep -qF "hint:" "$dir/busy.out" ||
+    fail "a rig that answered busy came with the hint for a rig that is not there: $(cat "$dir/busy.out")"
   sleep 0.8
   run_learn after_idle --rig "$addr"
   [ "$code" -eq 0 ] || fail "the client after an idle one exited with $code: $(cat "$dir/after_idle.out")"
