@@ -44,37 +44,41 @@ int main(int argc, char** argv) {
                  "or pty")
       ->capture_default_str();
   app.add_option("--seed", seed, "seeds the plate as wpg-learn --seed N seeds its own")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_flag("--realtime", p.realtime, "release samples on the rig's clock, not at once");
   app.add_option("--drop-rate", p.drop_rate, "probability of dropping a frame, either direction")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(wpg_tool::probability())
       ->capture_default_str();
   app.add_option("--corrupt-rate", p.corrupt_rate, "probability of flipping a bit in a frame")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(wpg_tool::probability())
       ->capture_default_str();
   app.add_option("--duplicate-rate", p.duplicate_rate, "probability of sending a frame twice")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(wpg_tool::probability())
       ->capture_default_str();
   app.add_option("--delay-ms", p.delay_ms, "delay before every frame sent [ms]")
-      ->check(CLI::Range(0, 60000))
+      ->check(wpg_tool::whole(0, 60000))
       ->capture_default_str();
   app.add_option("--disconnect-after", p.disconnect_after,
                  "close the connection once after this many frames sent (0: never)")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_option("--stall-after", p.stall_after,
                  "stop answering once after this many frames sent, until the host disconnects "
                  "(0: never)")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_option("--fault-after", p.fault_after,
                  "latch a non-recoverable hardware fault after this many frames sent (0: never)")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_option("--nan-samples", p.nan_samples,
                  "probability that a sample batch holds a NaN or out-of-range sample")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(wpg_tool::probability())
       ->capture_default_str();
   app.add_option("--idle-timeout-ms", p.idle_timeout_ms,
                  "disconnect a TCP client that sends nothing for this long [ms]")
-      ->check(CLI::Range(1, 86400000))
+      ->check(wpg_tool::whole(1, 86400000))
       ->capture_default_str();
   wpg::RigAddress address;  // of --listen tcp://HOST:PORT
   try {

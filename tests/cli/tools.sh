@@ -106,6 +106,13 @@ for tool in "$@"; do
       expect 2 "$tool" --drop-rate 2
       expect 2 "$tool" --delay-ms -1
       expect 2 "$tool" --idle-timeout-ms 0
+      # Named by the flag, short, and never wrapped or run: NaN, 1e400, a fraction or a sign
+      # where a count is due.
+      refused --drop-rate "$tool" --listen tcp://127.0.0.1:0 --drop-rate nan
+      refused --corrupt-rate "$tool" --listen tcp://127.0.0.1:0 --corrupt-rate 1e400
+      refused --seed "$tool" --listen tcp://127.0.0.1:0 --seed -1
+      refused --fault-after "$tool" --listen tcp://127.0.0.1:0 --fault-after -1
+      refused --delay-ms "$tool" --listen tcp://127.0.0.1:0 --delay-ms 2.5
       # A port that is taken is a runtime error, 1.
       "$tool" --listen tcp://127.0.0.1:0 >"$dir/sim.out" 2>&1 &
       pids+=($!)
