@@ -16,9 +16,12 @@
 #include <wpg/learning/trial.hpp>
 #include <wpg/learning/trial_log.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
+#include <wpg/policy/base_waveform_stroke.hpp>
+#include <wpg/policy/fourier_stroke.hpp>
 #include <wpg/policy/periodic_cubic_spline.hpp>
 #include <wpg/policy/policy.hpp>
 #include <wpg/policy/safety_envelope.hpp>
+#include <wpg/policy/smooth_peaks.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/reward/lowpass.hpp>

@@ -1,0 +1,56 @@
+/// @file
+/// @brief The exact peaks of a smooth half-wave-symmetric waveform given in closed form, for the
+/// policies whose waveforms are not splines (FourierStroke, BaseWaveformStroke).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+namespace wpg::detail {
+
+/// The peak of |g| over a period, for a smooth g of period T with |g| of period T/2 (the
+/// waveform of a half-wave-symmetric stroke, z(t + T/2) = -z(t), or any of its derivatives),
+/// given g and its derivative g' in closed form. The interior peaks of |g| are roots of g':
+/// [0, T/2] is cut into `cells` equal cells, every cell in which g' changes sign is bisected to
+/// the last bit of t, and the peak is the largest |g| at those roots and at the cell ends. At a
+/// root the value is stationary, so a root found to the last bit gives the peak to rounding.
+/// The result is exact whenever no cell holds two roots of g' (a cell at most 1/(8 n) of the
+/// period for n the highest harmonic of g is far below the spacing of its stationary points);
+/// a cell with two roots contributes the larger of its end values instead.
+template <class G, class DG>
+double smooth_peak(const G& g, const DG& dg, double period, int cells) {
+  const double half = 0.5 * period;
+  double peak = std::abs(g(0.0));
+  double a = 0.0;
+  double da = dg(a);
+  for (int i = 1; i <= cells; ++i) {
+    const double b = half * i / cells;
+    const double db = dg(b);
+    peak = std::max(peak, std::abs(g(b)));
+    if ((da < 0.0 && db > 0.0) || (da > 0.0 && db < 0.0)) {
+      double lo = a, hi = b, dlo = da;
+      for (;;) {
+        const double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi)
+          break;
+        const double dmid = dg(mid);
+        if (dmid == 0.0) {
+          lo = hi = mid;
+          break;
+        }
+        if ((dmid < 0.0) == (dlo < 0.0)) {
+          lo = mid;
+          dlo = dmid;
+        } else {
+          hi = mid;
+        }
+      }
+      peak = std::max({peak, std::abs(g(lo)), std::abs(g(hi))});
+    }
+    a = b;
+    da = db;
+  }
+  return peak;
+}
+
+}  // namespace wpg::detail
