@@ -86,7 +86,8 @@ class AnalyticRig {
   }
 
   /// The closed-form reward of one period of a waveform (see the file comment).
-  double reward_of(const StrokeWaveform& z) const {
+  template <PeriodicWaveform W>
+  double reward_of(const W& z) const {
     double mean_abs = 0.0, mean_sq = 0.0;
     const int n = 4000;
     for (int i = 0; i < n; ++i) {

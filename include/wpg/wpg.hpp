@@ -23,6 +23,7 @@
 #include <wpg/policy/safety_envelope.hpp>
 #include <wpg/policy/smooth_peaks.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
+#include <wpg/policy/timed_stroke.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
 #include <wpg/reward/lowpass.hpp>
 #include <wpg/reward/reward.hpp>

@@ -95,7 +95,7 @@ class Learner {
         m_params(validated(std::move(params))),
         m_envelope(m_params.envelope.value_or(default_envelope(m_rig.info().limits))),
         m_rng(m_params.seed),
-        m_log(m_policy.dimension(), m_reward.diagnostic_names(), m_params.durable) {
+        m_log(m_policy.dimension(), m_reward.diagnostic_names(), m_params.durable, learns_timing) {
     constexpr const char* kWho = "Learner";
     if (m_optimizer.parameters().size() != m_policy.dimension()) {
       detail::fail(kWho, "optimizer dimension",
@@ -210,6 +210,15 @@ class Learner {
   const std::string& log_header() const noexcept { return m_log.header(); }
 
  private:
+  /// Whether the policy learns its period and amplitude (TimedStroke::kLearnsTiming): the log
+  /// then holds the values each trial played.
+  static constexpr bool learns_timing = [] {
+    if constexpr (requires { P::kLearnsTiming; })
+      return P::kLearnsTiming;
+    else
+      return false;
+  }();
+
   static LearnerParams validated(LearnerParams params) {
     params.validate();
     return params;
@@ -236,6 +245,8 @@ class Learner {
     const auto& candidate = m_optimizer.ask(m_rng);
     r.z = candidate - m_optimizer.parameters();
     const auto waveform = m_policy.waveform(candidate);
+    r.period_s = waveform.period();
+    r.amplitude_m = waveform.amplitude();
     if (const auto violation = m_envelope.check(waveform)) {
       reject(r, violation->message());
     } else if (play(waveform, r)) {

@@ -35,6 +35,8 @@ struct StrokeLearningParams {
   double learning_rate = 0.15;
   /// gamma of the moving-average baseline.
   double baseline_gamma = 0.2;
+  /// Decay of the eligibility trace (WeightPerturbationParams::trace_decay); 0: none.
+  double trace_decay = 0.0;
 
   void validate() const {
     constexpr const char* kWho = "StrokeLearningParams";
@@ -42,38 +44,46 @@ struct StrokeLearningParams {
     detail::require_non_negative(kWho, "sigma_fraction", sigma_fraction);
     detail::require_positive(kWho, "learning_rate", learning_rate);
     detail::require_in_half_open(kWho, "baseline_gamma", baseline_gamma, 0.0, 1.0);
+    if (!(trace_decay >= 0.0 && trace_decay < 1.0))
+      detail::fail(kWho, "trace_decay", "in [0, 1)", trace_decay);
   }
 
-  /// The WP settings for maximising the reward from w0. Throws InvalidArgument naming the field
+  /// The WP settings for maximising the reward from w0 (of any scale-invariant stroke policy:
+  /// SymmetricStroke, FourierStroke, BaseWaveformStroke). Throws InvalidArgument naming the field
   /// for bad settings, or for a w0 that is not finite or is zero.
-  WeightPerturbationParams<5> update(const SymmetricStroke::Parameters& w0) const {
+  template <int N>
+  WeightPerturbationParams<N> update(const Vector<N>& w0) const {
     validate();
     detail::require_all_finite("StrokeLearningParams", "w0", w0);
     if (!(detail::safe_norm(w0) > 0.0))
       detail::fail("StrokeLearningParams", "w0", "non-zero (only its direction is a stroke)", 0.0);
     return {.learning_rate = learning_rate,
             .goal = Goal::maximize,
-            .fixed_norm = detail::safe_norm(w0)};
+            .fixed_norm = detail::safe_norm(w0),
+            .trace_decay = trace_decay};
   }
 
   /// The shell of radius radius_fraction |w0|.
-  ShellSampler<5> shell_sampler(const SymmetricStroke::Parameters& w0) const {
+  template <int N>
+  ShellSampler<N> shell_sampler(const Vector<N>& w0) const {
     (void)update(w0);  // names a bad setting before the sampler does
-    return ShellSampler<5>(radius_fraction * detail::safe_norm(w0));
+    return ShellSampler<N>(w0.size(), radius_fraction * detail::safe_norm(w0));
   }
 
-  /// The Gaussian of sigma sigma_fraction |w0| (by default of the shell's RMS magnitude).
-  GaussianSampler<5> gaussian_sampler(const SymmetricStroke::Parameters& w0) const {
+  /// The Gaussian of sigma sigma_fraction |w0| (by default of the shell's RMS magnitude,
+  /// radius_fraction / sqrt(dimension)).
+  template <int N>
+  GaussianSampler<N> gaussian_sampler(const Vector<N>& w0) const {
     (void)update(w0);
-    const double fraction =
-        sigma_fraction > 0.0 ? sigma_fraction : radius_fraction / std::sqrt(5.0);
-    return GaussianSampler<5>(fraction * detail::safe_norm(w0));
+    const double fraction = sigma_fraction > 0.0
+                                ? sigma_fraction
+                                : radius_fraction / std::sqrt(static_cast<double>(w0.size()));
+    return GaussianSampler<N>(w0.size(), fraction * detail::safe_norm(w0));
   }
 
   /// WP from w0 with these settings, any sampler and any baseline.
   template <Sampler S, Baseline B>
-  WeightPerturbation<S, B> optimizer(const SymmetricStroke::Parameters& w0, S sampler,
-                                     B baseline) const {
+  WeightPerturbation<S, B> optimizer(const Vector<S::Dim>& w0, S sampler, B baseline) const {
     return {w0, std::move(sampler), update(w0), std::move(baseline)};
   }
 

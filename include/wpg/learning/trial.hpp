@@ -59,6 +59,10 @@ struct TrialResult {
   /// The policy after this trial's update, and this trial's perturbation z.
   Eigen::VectorXd w;
   Eigen::VectorXd z;
+  /// The period [s] and the peak |z| [m] of the candidate's stroke: what the trial played, or
+  /// would have played if rejected. Logged for a policy that learns them (TimedStroke).
+  double period_s = std::numeric_limits<double>::quiet_NaN();
+  double amplitude_m = std::numeric_limits<double>::quiet_NaN();
   /// Why the trial was rejected, invalid or faulted; empty when ok.
   std::string detail = {};
   /// Set for rig_fault.

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,10 +30,11 @@ namespace wpg {
 
 /// The trial log: a CSV file with the header
 /// `trial,reward,baseline,w1..wN,z1..zN,status,<the reward's diagnostics>,detail`
-/// and one row per trial, each appended and flushed as the trial ends. Numbers are written in
-/// the shortest text that parses back to the same double, so every cell round-trips; commas and
-/// newlines in `detail` become semicolons. For the default CostOfTransport reward the diagnostics
-/// are `energy_j,distance_m`.
+/// (for a policy that learns its period and amplitude, with `period_s,amplitude_m`, the values
+/// each trial played, after z1..zN) and one row per trial, each appended and flushed as the trial
+/// ends. Numbers are written in the shortest text that parses back to the same double, so every
+/// cell round-trips; commas and newlines in `detail` become semicolons. For the default
+/// CostOfTransport reward the diagnostics are `energy_j,distance_m`.
 ///
 /// The log keeps a digest of the bytes it holds (digest(): detail::Fnv1a64 of the header line and
 /// the rows, newlines included), which the Learner's checkpoint stores, so that resume() can
@@ -45,6 +47,9 @@ class TrialLog {
     double reward = 0.0;
     double baseline = 0.0;
     Eigen::VectorXd w, z;
+    /// NaN in a log without the timing columns.
+    double period_s = std::numeric_limits<double>::quiet_NaN();
+    double amplitude_m = std::numeric_limits<double>::quiet_NaN();
     std::string status;
     std::vector<double> diagnostics;
     std::string detail;
@@ -52,19 +57,24 @@ class TrialLog {
 
   /// A log for a policy of `dimension` parameters and a reward with these diagnostics.
   /// `durable`: every row is on disk (fsync) before append() returns, and so is a new or
-  /// cut-back file and its directory entry.
-  TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true)
-      : m_header(header(dimension, diagnostics)),
+  /// cut-back file and its directory entry. `timing`: with the columns period_s, amplitude_m.
+  TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true,
+           bool timing = false)
+      : m_header(header(dimension, diagnostics, timing)),
         m_diagnostics(diagnostics.size()),
-        m_durable(durable) {}
+        m_durable(durable),
+        m_timing(timing) {}
 
   /// The header row (without its newline).
-  static std::string header(Index dimension, std::span<const std::string_view> diagnostics) {
+  static std::string header(Index dimension, std::span<const std::string_view> diagnostics,
+                            bool timing = false) {
     std::string text = "trial,reward,baseline";
     for (const char* prefix : {",w", ",z"}) {
       for (Index i = 1; i <= dimension; ++i)
         text.append(prefix).append(std::to_string(i));
     }
+    if (timing)
+      text += ",period_s,amplitude_m";
     text += ",status";
     for (const std::string_view name : diagnostics)
       text.append(",").append(name);
@@ -143,6 +153,12 @@ class TrialLog {
         detail::write_double(os, (*v)(i));
       }
     }
+    if (m_timing) {
+      for (const double x : {r.period_s, r.amplitude_m}) {
+        os << ',';
+        detail::write_double(os, x);
+      }
+    }
     os << ',' << to_string(r.status) << ',';
     for (std::size_t i = 0; i < m_diagnostics; ++i) {
       detail::write_double(os, r.diagnostics[i]);
@@ -174,12 +190,14 @@ class TrialLog {
     while (3 + static_cast<std::size_t>(dimension) < names.size() &&
            names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
       ++dimension;
-    const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension);
+    const std::size_t timing_at = 3 + 2 * static_cast<std::size_t>(dimension);
+    const bool timing = timing_at < names.size() && names[timing_at] == "period_s";
+    const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension) + (timing ? 2 : 0);
     // The header of `dimension` parameters, with the names between status and detail as the
     // reward's diagnostics, and nothing else.
     if (names.size() < fixed ||
         header_line !=
-            header(dimension, std::span(names).subspan(fixed - 1, names.size() - fixed))) {
+            header(dimension, std::span(names).subspan(fixed - 1, names.size() - fixed), timing)) {
       throw FormatError("'" + name + "' does not start with a trial log header");
     }
     std::vector<Row> rows;
@@ -214,6 +232,10 @@ class TrialLog {
       for (Index i = 0; i < dimension; ++i) {
         row.w(i) = number_at(3 + static_cast<std::size_t>(i));
         row.z(i) = number_at(3 + static_cast<std::size_t>(dimension + i));
+      }
+      if (timing) {
+        row.period_s = number_at(timing_at);
+        row.amplitude_m = number_at(timing_at + 1);
       }
       row.status = cells[fixed - 2];
       if (row.status != to_string(TrialStatus::ok) &&
@@ -252,6 +274,7 @@ class TrialLog {
   std::string m_header;
   std::size_t m_diagnostics = 0;
   bool m_durable = true;
+  bool m_timing = false;
   detail::Fnv1a64 m_digest;
   std::filesystem::path m_path;
   detail::AppendFile m_file;

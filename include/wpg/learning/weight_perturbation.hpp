@@ -44,6 +44,9 @@ struct WeightPerturbationParams {
   /// `fixed_norm`. They constrain w, not the candidate w + z, so the sampling stays unbiased.
   std::optional<Vector<N>> lower_bound = std::nullopt;
   std::optional<Vector<N>> upper_bound = std::nullopt;
+  /// Decay gamma in [0, 1) of the eligibility trace of paper sec. 6.3: e <- gamma e + z at every
+  /// update, and dw = +-eta (J - b) e. 0: e = z, exactly the update without a trace.
+  double trace_decay = 0.0;
 
   /// Throws InvalidArgument naming the first bad field. `dim` is the dimension of w.
   void validate(Index dim) const {
@@ -52,6 +55,8 @@ struct WeightPerturbationParams {
     if (!(max_step_norm > 0.0))
       detail::fail(kWho, "max_step_norm", "> 0 (or infinity)", max_step_norm);
     detail::require_non_negative(kWho, "fixed_norm", fixed_norm);
+    if (!(trace_decay >= 0.0 && trace_decay < 1.0))
+      detail::fail(kWho, "trace_decay", "in [0, 1)", trace_decay);
     for (const auto* bound : {&lower_bound, &upper_bound}) {
       if (!*bound)
         continue;
@@ -128,6 +133,8 @@ class WeightPerturbation {
     m_z.setZero(m_w.size());
     m_candidate = m_w;
     m_step.setZero(m_w.size());
+    m_trace.setZero(m_w.size());
+    m_next_trace.setZero(m_w.size());
   }
 
   /// The candidate to evaluate next: w + z, or w when the baseline needs J(w) first.
@@ -188,12 +195,16 @@ class WeightPerturbation {
     const double baseline = m_baseline.value().value_or(value);
     const double sign = m_params.goal == Goal::minimize ? -1.0 : 1.0;
     double scale = sign * m_params.learning_rate * (value - baseline);  // paper eq. (2): scale z
-    const double step_norm = std::abs(scale) * m_z.stableNorm();
+    const bool traced = m_params.trace_decay > 0.0;
+    if (traced)
+      m_next_trace = m_params.trace_decay * m_trace + m_z;
+    const VectorType& e = traced ? m_next_trace : m_z;  // the eligibility trace
+    const double step_norm = std::abs(scale) * e.stableNorm();
     if (step_norm > m_params.max_step_norm)
       scale *= m_params.max_step_norm / step_norm;
     // The updated w goes into m_candidate (unused until the next ask()) so that a failure below
     // leaves every observable field as it was, without allocating.
-    m_candidate = m_w + scale * m_z;
+    m_candidate = m_w + scale * e;
     if (!std::isfinite(step_norm) || !project(m_candidate)) {
       m_candidate = m_w + m_z;
       return false;
@@ -201,7 +212,9 @@ class WeightPerturbation {
     ++m_trials;
     m_center_done = false;
     m_last_baseline = baseline;
-    m_step = scale * m_z;
+    m_step = scale * e;
+    if (traced)
+      m_trace = m_next_trace;
     m_w = m_candidate;
     m_baseline.observe(value);
     ++m_updates;
@@ -219,6 +232,8 @@ class WeightPerturbation {
   const VectorType& parameters() const noexcept { return m_w; }
   /// The most recent perturbation z (pending, or used by the last update).
   const VectorType& perturbation() const noexcept { return m_z; }
+  /// The eligibility trace e after the last update (zero while trace_decay is 0).
+  const VectorType& trace() const noexcept { return m_trace; }
   /// The step dw applied by the last update, after the cap (before projection).
   const VectorType& last_step() const noexcept { return m_step; }
   /// The baseline b used by the last update.
@@ -238,6 +253,8 @@ class WeightPerturbation {
     detail::write_vector(os, "w", m_w);
     detail::write_vector(os, "z", m_z);
     detail::write_vector(os, "last_step", m_step);
+    if (m_params.trace_decay > 0.0)  // the text of a run without a trace is as before traces
+      detail::write_vector(os, "trace", m_trace);
     detail::write_scalar(os, "last_baseline", m_last_baseline);
     detail::write_count(os, "pending", static_cast<std::uint64_t>(m_pending));
     detail::write_count(os, "center_done", m_center_done ? 1 : 0);
@@ -257,6 +274,8 @@ class WeightPerturbation {
     detail::read_vector(is, "w", next.m_w);
     detail::read_vector(is, "z", next.m_z);
     detail::read_vector(is, "last_step", next.m_step);
+    if (m_params.trace_decay > 0.0)
+      detail::read_vector(is, "trace", next.m_trace);
     next.m_last_baseline = detail::read_scalar(is, "last_baseline");
     const auto pending = detail::read_count_field(is, "pending");
     const auto center_done = detail::read_count_field(is, "center_done");
@@ -269,8 +288,8 @@ class WeightPerturbation {
         B::evaluates_center ||
         (pending != static_cast<std::uint64_t>(Pending::center) && center_done == 0);
     if (pending > 2 || center_done > 1 || !center_fits || !next.m_w.allFinite() ||
-        !next.m_z.allFinite() || !next.m_step.allFinite() || !std::isfinite(next.m_last_baseline) ||
-        first_out_of_bounds(next.m_w) >= 0) {
+        !next.m_z.allFinite() || !next.m_step.allFinite() || !next.m_trace.allFinite() ||
+        !std::isfinite(next.m_last_baseline) || first_out_of_bounds(next.m_w) >= 0) {
       throw FormatError("state: wpg.weight_perturbation holds values that do not fit this object");
     }
     next.m_pending = static_cast<Pending>(pending);
@@ -317,6 +336,8 @@ class WeightPerturbation {
   VectorType m_z;
   VectorType m_candidate;
   VectorType m_step;
+  VectorType m_trace;       ///< the eligibility trace e
+  VectorType m_next_trace;  ///< e after the pending update, kept until it succeeds
   double m_last_baseline = 0.0;
   Pending m_pending = Pending::none;
   bool m_center_done = false;
