@@ -19,6 +19,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <system_error>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -31,7 +32,6 @@
 namespace {
 
 namespace fs = std::filesystem;
-using Parameters = wpg::SymmetricStroke::Parameters;
 
 struct Options {
   std::string rig = "mock";
@@ -55,6 +55,10 @@ struct Options {
   std::string plot_dir;
   std::uint64_t plot_every = 0;  // 0: plot only at the end
   bool quiet = false;
+  std::string policy = "spline";  // spline, base-waveforms or fourier:K
+  std::string learn_period;       // MIN:MAX [s]; empty: the period is fixed
+  std::string learn_amplitude;    // MIN:MAX [m]; empty: the amplitude is fixed
+  double trace_decay = 0.0;
 
   /// The settings a checkpoint must agree with to be resumed: everything but the file names, the
   /// output options, the trial budget and the rig's address (a rig may come back at another port
@@ -67,6 +71,15 @@ struct Options {
        << " eta=" << to_text(learning_rate) << " baseline=" << baseline
        << " k=" << periods_per_trial << " s=" << settling_periods << " A=" << to_text(amplitude)
        << " T=" << to_text(period) << " init=" << init << " seed=" << seed;
+    // Only when set, so that a run without them keeps the checkpoints of before these flags.
+    if (policy != "spline")
+      os << " policy=" << policy;
+    if (!learn_period.empty())
+      os << " learn-period=" << learn_period;
+    if (!learn_amplitude.empty())
+      os << " learn-amplitude=" << learn_amplitude;
+    if (trace_decay > 0.0)
+      os << " trace-decay=" << to_text(trace_decay);
     return os.str();
   }
 };
@@ -76,13 +89,21 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-Parameters parse_init(const std::string& init) {
+/// The initial parameters of `policy` that --init names: one of its presets, or its own number
+/// of numbers.
+template <class P>
+typename P::Parameters parse_init(const std::string& init, const P& policy) {
   if (init == "square")
-    return wpg::SymmetricStroke::square();
+    return policy.square();
   if (init == "sine")
-    return wpg::SymmetricStroke::sine();
+    return policy.sine();
   if (init == "triangle")
-    return wpg::SymmetricStroke::triangle();
+    return policy.triangle();
+  const auto n = static_cast<std::size_t>(policy.dimension());
+  const std::string count = n == 5 ? "five" : std::to_string(n);
+  std::string names;
+  for (std::size_t i = 1; i <= n; ++i)
+    names += (i > 1 ? ",W" : "W") + std::to_string(i);
   std::vector<std::string> items(1);  // split at every comma, keeping empty items
   for (char c : init) {
     if (c == ',')
@@ -90,25 +111,61 @@ Parameters parse_init(const std::string& init) {
     else
       items.back() += c;
   }
-  if (items.size() != 5) {
-    throw UsageError(
-        "--init: expected square, sine, triangle or five numbers W1,W2,W3,W4,W5 (got '" + init +
-        "')");
+  if (items.size() != n) {
+    throw UsageError("--init: expected square, sine, triangle or " + count + " numbers " + names +
+                     " (got '" + init + "')");
   }
-  Parameters w;
-  for (int i = 0; i < 5; ++i) {
+  typename P::Parameters w(policy.dimension());
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
     const std::string& item = items[static_cast<std::size_t>(i)];
     // from_chars, not stod: stod refuses a subnormal such as 1e-320 as out of range.
     const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), w(i));
     if (error != std::errc{} || end != item.data() + item.size()) {
-      throw UsageError("--init: '" + item + "' in '" + init +
-                       "' is not a number; expected W1,W2,W3,W4,W5");
+      throw UsageError("--init: '" + item + "' in '" + init + "' is not a number; expected " +
+                       names);
     }
   }
   if (!w.allFinite() || (w.array() == 0.0).all()) {
-    throw UsageError("--init: the five numbers must be finite and not all zero");
+    throw UsageError("--init: the " + count + " numbers must be finite and not all zero");
   }
   return w;
+}
+
+/// --learn-period or --learn-amplitude: MIN:MAX with 0 < MIN < MAX; empty: not learned.
+std::optional<wpg::Bounds> parse_bounds(const char* flag, const std::string& text) {
+  if (text.empty())
+    return std::nullopt;
+  const std::size_t colon = text.find(':');
+  const auto number = [](const std::string& item, double& value) {
+    const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), value);
+    return !item.empty() && error == std::errc{} && end == item.data() + item.size() &&
+           std::isfinite(value);
+  };
+  wpg::Bounds b;
+  if (colon == std::string::npos || !number(text.substr(0, colon), b.min) ||
+      !number(text.substr(colon + 1), b.max) || !(b.min > 0.0 && b.max > b.min)) {
+    throw UsageError(std::string(flag) + ": expected MIN:MAX with 0 < MIN < MAX (got '" + text +
+                     "')");
+  }
+  return b;
+}
+
+/// The number of harmonics K of --policy fourier:K, or 0 for another policy.
+int parse_harmonics(const std::string& policy) {
+  if (policy == "spline" || policy == "base-waveforms")
+    return 0;
+  const std::string prefix = "fourier:";
+  int k = 0;
+  if (policy.rfind(prefix, 0) == 0) {
+    const char* begin = policy.data() + prefix.size();
+    const char* end = policy.data() + policy.size();
+    const auto [last, error] = std::from_chars(begin, end, k);
+    if (error == std::errc{} && last == end && k >= 1 && k <= 64)
+      return k;
+  }
+  throw UsageError(
+      "--policy: expected spline, base-waveforms or fourier:K with K in [1, 64] (got '" + policy +
+      "')");
 }
 
 /// Parses `none` (no value) or `moving-average[:GAMMA]` (gamma).
@@ -277,8 +334,10 @@ constexpr std::array<const char*, 4> kPlotFiles{"waveforms.csv", "plot.gp", "lea
 /// and renders DIR/learning_curve.png and DIR/waveforms.png by running gnuplot on plot.gp, each
 /// into NAME.png.tmp first (a stale one removed, never followed) and then renamed over NAME.png,
 /// so that a viewer sees the previous PNG or the new one, never a partial one.
-void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters& w0,
+template <class P>
+void plot(const Options& o, const P& stroke, const typename P::Parameters& w0,
           std::uint64_t trials_done) {
+  using Parameters = typename P::Parameters;
   fs::create_directories(o.plot_dir);
   const std::vector<wpg::TrialLog::Row> rows = wpg::TrialLog::read(o.log);
   const auto policy_after = [&](std::uint64_t trial) -> Parameters {
@@ -314,9 +373,9 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
     wpg::detail::rename_written_temporary(wpg::detail::temporary_path(png), png, "plot");
 }
 
-template <class Rig, class Optimizer>
-int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer) {
-  const wpg::SymmetricStroke stroke({.amplitude_m = o.amplitude, .period_s = o.period});
+template <class Rig, class P, class Optimizer>
+int learn(Rig& rig, const Options& o, const P& stroke, const typename P::Parameters& w0,
+          Optimizer optimizer) {
   wpg::Learner learner(rig, stroke, std::move(optimizer),
                        {.trials = o.trials,
                         .periods_per_trial = o.periods_per_trial,
@@ -357,19 +416,25 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
     return true;
   });
 
-  const Parameters& w = learner.optimizer().parameters();
+  const auto& w = learner.optimizer().parameters();
+  std::string w_text;
+  for (Eigen::Index i = 0; i < w.size(); ++i) {
+    char cell[32];
+    std::snprintf(cell, sizeof cell, "%s%.4f", i > 0 ? ", " : "", w(i));
+    w_text += cell;
+  }
   std::fprintf(stderr,
                "wpg-learn: %llu trials done (%llu ok, %llu rejected, %llu invalid, %llu rig "
                "faults this run) in %.1f s\n"
                "  reward %.4g -> %.4g (mean of the first and last %zu ok trials of this run)\n"
-               "  w = [%.4f, %.4f, %.4f, %.4f, %.4f]\n  log: %s  checkpoint: %s\n",
+               "  w = [%s]\n  log: %s  checkpoint: %s\n",
                static_cast<unsigned long long>(summary.trials),
                static_cast<unsigned long long>(summary.ok),
                static_cast<unsigned long long>(summary.rejected),
                static_cast<unsigned long long>(summary.invalid),
                static_cast<unsigned long long>(summary.faults), progress.seconds_since_start(),
-               rewards.first_mean(), rewards.last_mean(), rewards.size(), w(0), w(1), w(2), w(3),
-               w(4), o.log.c_str(), o.checkpoint.c_str());
+               rewards.first_mean(), rewards.last_mean(), rewards.size(), w_text.c_str(),
+               o.log.c_str(), o.checkpoint.c_str());
   if (!o.plot_dir.empty()) {
     plot(o, stroke, w0 / w0.norm() * w.norm(), summary.trials);
     std::fprintf(stderr, "  plots: %s/learning_curve.png %s/waveforms.png\n", o.plot_dir.c_str(),
@@ -387,19 +452,61 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
   return 0;
 }
 
+/// Learns the shape of `stroke` from w0, and its period and amplitude too when --learn-period or
+/// --learn-amplitude asks (wpg::TimedStroke, with |w0| as its scale and the rig's sample rate).
+template <class Rig, class P>
+int learn_stroke(Rig& rig, const Options& o, const P& stroke, const typename P::Parameters& w0) {
+  const wpg::StrokeLearningParams settings{.radius_fraction = o.radius,
+                                           .sigma_fraction = o.sigma,
+                                           .learning_rate = o.learning_rate,
+                                           .trace_decay = o.trace_decay};
+  const auto with_sampler = [&](const auto& policy, const auto& w, auto update) {
+    const auto with_baseline = [&](auto sampler) {
+      using S = decltype(sampler);
+      if (const auto gamma = parse_baseline(o.baseline)) {
+        return learn(rig, o, policy, w,
+                     wpg::WeightPerturbation<S, wpg::MovingAverageBaseline>(
+                         w, sampler, update, wpg::MovingAverageBaseline(*gamma)));
+      }
+      return learn(rig, o, policy, w,
+                   wpg::WeightPerturbation<S, wpg::NoBaseline>(w, sampler, update));
+    };
+    if (o.sampler == "shell")
+      return with_baseline(settings.shell_sampler(w));
+    return with_baseline(settings.gaussian_sampler(w));
+  };
+  const auto period = parse_bounds("--learn-period", o.learn_period);
+  const auto amplitude = parse_bounds("--learn-amplitude", o.learn_amplitude);
+  if (!period && !amplitude)
+    return with_sampler(stroke, w0, settings.update(w0));
+  // The shape keeps its direction's meaning without fixed_norm (which would also rescale T and
+  // A); w is boxed instead, [0, |w0|] on T and A (docs/learning.md, "Learning the period and
+  // the amplitude").
+  const wpg::TimedStroke<P> timed(stroke, {.period_s = period,
+                                           .amplitude_m = amplitude,
+                                           .scale = wpg::detail::safe_norm(w0),
+                                           .sample_rate_hz = rig.info().sample_rate_hz});
+  const Eigen::VectorXd w = timed.parameters(w0, o.period, o.amplitude);
+  auto update = settings.update(w);
+  update.fixed_norm = 0.0;
+  update.lower_bound = timed.lower_bound();
+  update.upper_bound = timed.upper_bound();
+  return with_sampler(timed, w, update);
+}
+
 template <class Rig>
 int learn_on(Rig& rig, const Options& o) {
-  const Parameters w0 = parse_init(o.init);
-  const wpg::StrokeLearningParams settings{
-      .radius_fraction = o.radius, .sigma_fraction = o.sigma, .learning_rate = o.learning_rate};
-  const auto with_baseline = [&](auto sampler) {
-    if (const auto gamma = parse_baseline(o.baseline))
-      return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::MovingAverageBaseline(*gamma)));
-    return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::NoBaseline{}));
-  };
-  if (o.sampler == "shell")
-    return with_baseline(settings.shell_sampler(w0));
-  return with_baseline(settings.gaussian_sampler(w0));
+  const wpg::SymmetricStrokeParams shape{.amplitude_m = o.amplitude, .period_s = o.period};
+  if (o.policy == "spline") {
+    const wpg::SymmetricStroke stroke(shape);
+    return learn_stroke(rig, o, stroke, parse_init(o.init, stroke));
+  }
+  if (o.policy == "base-waveforms") {
+    const wpg::BaseWaveformStroke stroke(shape);
+    return learn_stroke(rig, o, stroke, parse_init(o.init, stroke));
+  }
+  const wpg::FourierStroke<> stroke(shape, parse_harmonics(o.policy));
+  return learn_stroke(rig, o, stroke, parse_init(o.init, stroke));
 }
 
 /// Refuses outputs that share a path or are not regular files, and existing plots that neither
@@ -440,7 +547,33 @@ void check(Options& o, bool sigma_given) {
         "--sampler gaussian, or set the shell's size with --radius");
   }
   (void)parse_baseline(o.baseline);
-  (void)parse_init(o.init);
+  if (const int k = parse_harmonics(o.policy); k > 0)
+    (void)parse_init(o.init, wpg::FourierStroke<>({}, k));
+  else if (o.policy == "base-waveforms")
+    (void)parse_init(o.init, wpg::BaseWaveformStroke());
+  else
+    (void)parse_init(o.init, wpg::SymmetricStroke());
+  for (const auto& [flag, text, low, high, unit] :
+       {std::tuple{"--learn-period", o.learn_period, wpg::RigLimits{}.min_period_s,
+                   wpg::RigLimits{}.max_period_s, "s"},
+        std::tuple{"--learn-amplitude", o.learn_amplitude, 0.0, wpg::RigLimits{}.max_abs_z_m,
+                   "m"}}) {
+    const auto bounds = parse_bounds(flag, text);
+    if (bounds && !(bounds->min >= low && bounds->max <= high)) {
+      throw UsageError(std::string(flag) + ": " + text + " is beyond the rig's limits [" +
+                       wpg::detail::to_text(low) + ", " + wpg::detail::to_text(high) + "] " + unit);
+    }
+  }
+  if (const auto period = parse_bounds("--learn-period", o.learn_period);
+      period && !(o.period >= period->min && o.period <= period->max)) {
+    throw UsageError("--learn-period: the initial --period " + wpg::detail::to_text(o.period) +
+                     " s must lie within " + o.learn_period);
+  }
+  if (const auto amplitude = parse_bounds("--learn-amplitude", o.learn_amplitude);
+      amplitude && !(o.amplitude >= amplitude->min && o.amplitude <= amplitude->max)) {
+    throw UsageError("--learn-amplitude: the initial --amplitude " +
+                     wpg::detail::to_text(o.amplitude) + " m must lie within " + o.learn_amplitude);
+  }
   if (!o.plot_dir.empty() && (o.plot_dir + o.log).find('\n') != std::string::npos) {
     throw UsageError(
         "--plot: gnuplot reads its script line by line, so neither --plot nor --log "
@@ -550,6 +683,20 @@ int main(int argc, char** argv) {
                  "with --plot: also redraw the PNGs every N trials during the run (0: only at "
                  "the end)")
       ->check(wpg_tool::whole<std::uint64_t>(0))
+      ->capture_default_str();
+  app.add_option("--policy", o.policy,
+                 "stroke parameterisation: spline (the paper's 13 knots), base-waveforms (a "
+                 "smoothed square, a sine and a smoothed triangle) or fourier:K (K odd harmonics)")
+      ->capture_default_str();
+  app.add_option("--learn-period", o.learn_period,
+                 "learn the period T too, within MIN:MAX [s] (default: T fixed at --period)");
+  app.add_option("--learn-amplitude", o.learn_amplitude,
+                 "learn the amplitude A too, within MIN:MAX [m] (default: A fixed at "
+                 "--amplitude)");
+  app.add_option("--trace-decay", o.trace_decay,
+                 "gamma of the eligibility trace e <- gamma e + z, dw = eta (J - b) e (0: none)")
+      ->check(wpg_tool::detail::real("DECAY", "a number in [0, 1)",
+                                     [](double v) { return v >= 0.0 && v < 1.0; }))
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress display");
   try {

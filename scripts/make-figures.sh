@@ -45,4 +45,8 @@ build/release/examples/wpg-learn --quiet --overwrite --log "$out/readme_learning
 "$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
   --csv "$out/readme_learning_waveforms.csv"
 $py benchmarks/plot_learning.py "$out"
+# Learning the period and the amplitude with the shape, paper sec. 6.1 (docs/learning.md): 10
+# wpg-learn runs of 400 trials, about 5 s.
+step "extra: learning T and A with the shape (paper sec. 6.1)"
+bash benchmarks/learn_timing.sh build/release "$out"
 echo "figures regenerated in $out/"

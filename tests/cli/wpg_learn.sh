@@ -239,5 +239,49 @@ cmp -s "$dir/whole.csv" "$dir/killed.csv" || fail "the resumed log differs from 
 cmp -s "$dir/whole.csv.ckpt" "$dir/killed.csv.ckpt" ||
   fail "the resumed checkpoint differs from the uninterrupted one"
 
+# Stroke parameterisations, learned period and amplitude, eligibility traces (issue 12).
+expect_usage_error "--policy: expected spline, base-waveforms or fourier:K" --policy fourier:0 \
+  --log "$dir/x.csv"
+expect_usage_error "--policy: expected spline" --policy wavelet --log "$dir/x.csv"
+expect_usage_error "3 numbers W1,W2,W3" --policy base-waveforms --init 1,2 --log "$dir/x.csv"
+expect_usage_error "--learn-period: expected MIN:MAX" --learn-period 1.6:0.8 --log "$dir/x.csv"
+expect_usage_error "--learn-period: expected MIN:MAX" --learn-period 1.6 --log "$dir/x.csv"
+expect_usage_error "beyond the rig's limits" --learn-period 0.1:1.6 --log "$dir/x.csv"
+expect_usage_error "beyond the rig's limits" --learn-amplitude 0.02:0.06 --log "$dir/x.csv"
+expect_usage_error "the initial --period 1 s must lie within 1.2:1.6" --learn-period 1.2:1.6 \
+  --log "$dir/x.csv"
+expect_usage_error "--trace-decay" --trace-decay 1 --log "$dir/x.csv"
+[ ! -e "$dir/x.csv" ] || fail "a rejected invocation created its log"
+"$learn" --quiet --trials 30 --log "$dir/nodecay.csv" || fail "the run without --trace-decay failed"
+"$learn" --quiet --trials 30 --trace-decay 0 --log "$dir/decay0.csv" || fail "--trace-decay 0 failed"
+cmp -s "$dir/nodecay.csv" "$dir/decay0.csv" || fail "--trace-decay 0 changed the log"
+cmp -s "$dir/nodecay.csv.ckpt" "$dir/decay0.csv.ckpt" ||
+  fail "--trace-decay 0 changed the checkpoint"
+"$learn" --quiet --trials 5 --policy fourier:4 --learn-period 0.8:1.6 --learn-amplitude 0.02:0.04 \
+  --log "$dir/timed.csv" || fail "a fourier:4 run learning T and A failed"
+head -1 "$dir/timed.csv" | grep -q ',z5,z6,period_s,amplitude_m,status,' ||
+  fail "the timed log's header lacks period_s,amplitude_m after z1..z6: $(head -1 "$dir/timed.csv")"
+"$learn" --quiet --trials 5 --policy base-waveforms --init sine --log "$dir/base.csv" ||
+  fail "a base-waveforms run failed"
+head -1 "$dir/base.csv" | grep -q '^trial,reward,baseline,w1,w2,w3,z1,z2,z3,status,' ||
+  fail "the base-waveforms log's header: $(head -1 "$dir/base.csv")"
+# A traced run learning T and A, killed midway and resumed, ends as one that never stopped.
+args=(--quiet --trials 40 --periods-per-trial 3 --settling-periods 2 --seed 3 --trace-decay 0.5
+  --learn-period 0.8:1.6)
+"$learn" "${args[@]}" --log "$dir/twhole.csv" || fail "the uninterrupted traced run failed"
+"$learn" "${args[@]}" --log "$dir/tkilled.csv" &
+pid=$!
+for _ in $(seq 1 400); do
+  rows=$(($(wc -l 2>/dev/null <"$dir/tkilled.csv" || echo 0) - 1))
+  [ "$rows" -ge 8 ] && break
+  sleep 0.01
+done
+kill -KILL "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+echo "traced run killed after $(($(wc -l <"$dir/tkilled.csv") - 1)) of 40 trials"
+"$learn" "${args[@]}" --log "$dir/tkilled.csv" --resume || fail "the resumed traced run failed"
+cmp -s "$dir/twhole.csv" "$dir/tkilled.csv" || fail "the resumed traced log differs"
+cmp -s "$dir/twhole.csv.ckpt" "$dir/tkilled.csv.ckpt" || fail "the resumed traced checkpoint differs"
+
 if [ "$failures" -eq 0 ]; then echo "wpg-learn CLI: all checks passed"; fi
 exit $((failures > 0))
