@@ -49,4 +49,8 @@ $py benchmarks/plot_learning.py "$out"
 # wpg-learn runs of 400 trials, about 5 s.
 step "extra: learning T and A with the shape (paper sec. 6.1)"
 bash benchmarks/learn_timing.sh build/release "$out"
+# Parameterisations, eligibility traces and starts, paper secs. 6.1 and 6.3 (docs/learning.md):
+# 82 wpg-learn runs, about 1 min.
+step "extra: parameterisations, traces and starts (paper secs. 6.1, 6.3)"
+bash benchmarks/compare_strokes.sh build/release "$out"
 echo "figures regenerated in $out/"
