@@ -7,7 +7,8 @@
 # - eligibility traces: --trace-decay 0, 0.5, 0.9 (the spline from the square);
 # - starts: the spline from square, sine and 5 random W1..W5 (numpy seed 12), seed 1 each,
 #   2000 trials.
-# Writes OUT/compare_strokes.csv (one row per run and trial) and OUT/compare_strokes.png.
+# Writes OUT/compare_strokes.csv (per run and trial, the mean and sd across seeds of the
+# measured reward) and OUT/compare_strokes.png.
 # Usage: benchmarks/compare_strokes.sh BUILD_DIR OUT_DIR
 set -euo pipefail
 build=${1:?usage: compare_strokes.sh BUILD_DIR OUT_DIR}

@@ -42,11 +42,17 @@ def main():
     w_opt = np.array([float(opt[f"w{i}"]) for i in range(1, 6)])
     with open(os.path.join(out, "compare_strokes.csv"), "w", newline="") as f:
         out_csv = csv.writer(f)
-        out_csv.writerow(["run", "seed", "trial", "reward"])
+        # Per run and trial, the mean and sd across seeds of the measured reward (NaN-free
+        # trials only); the single-seed starts every 10th trial.
+        out_csv.writerow(["run", "trial", "seeds", "mean_reward", "sd_reward"])
         for name in sorted(runs):
-            for seed in sorted(runs[name]):
-                for t, r in enumerate(runs[name][seed][0], 1):
-                    out_csv.writerow([name, seed, t, repr(float(r))])
+            curves = np.array([r for r, _ in runs[name].values()])
+            step = 10 if name.startswith("start=") else 1
+            for t in range(step - 1, curves.shape[1], step):
+                column = curves[:, t][~np.isnan(curves[:, t])]
+                sd = column.std(ddof=1) if len(column) > 1 else float("nan")
+                mean = column.mean() if len(column) else float("nan")
+                out_csv.writerow([name, t + 1, len(column), f"{mean:.6g}", f"{sd:.6g}"])
     late = {name: np.array([np.nanmean(r[-100:]) for r, _ in s.values()])
             for name, s in runs.items()}
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
