@@ -53,4 +53,8 @@ bash benchmarks/learn_timing.sh build/release "$out"
 # 82 wpg-learn runs, about 1 min.
 step "extra: parameterisations, traces and starts (paper secs. 6.1, 6.3)"
 bash benchmarks/compare_strokes.sh build/release "$out"
+# Fig. 5 at the paper's evaluation length, 40 recorded + 20 settling periods (docs/learning.md):
+# about 4 min.
+step "extra: Fig. 5 at 40 + 20 periods"
+bash benchmarks/fig5_long.sh build/release "$out"
 echo "figures regenerated in $out/"
