@@ -18,6 +18,11 @@ foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum)
   target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings wpg_tool)
 endforeach()
 
+# stroke_optimum: the best reward of each stroke parameterisation on the noise-free MockPlate
+# (docs/learning.md).
+add_executable(stroke_optimum stroke_optimum.cpp)
+target_link_libraries(stroke_optimum PRIVATE wpg::wpg wpg_warnings wpg_tool)
+
 # wpg-snr-curves: SNR against sampling magnitude, the analogue of paper Fig. 4 (docs/snr.md).
 add_executable(wpg-snr-curves snr_curves.cpp)
 target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings wpg_tool Threads::Threads)

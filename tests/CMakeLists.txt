@@ -60,7 +60,7 @@ endif()
 set(tools)
 foreach(tool IN ITEMS wpg-learn wpg-rig-sim wpg-snr-curves wpg-quadratic wpg-carriage
                       mock_plate_optimum mock_plate_figures learning_curves reward_signals
-                      stroke_waveforms)
+                      stroke_waveforms stroke_optimum)
   if(TARGET ${tool})
     list(APPEND tools $<TARGET_FILE:${tool}>)
   endif()
