@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target wpg-snr-curves reward_signals mock_plate_figures \
-  mock_plate_optimum learning_curves stroke_waveforms wpg-learn
+  mock_plate_optimum learning_curves stroke_waveforms wpg-learn stroke_optimum
 bin=build/release/benchmarks
 out=docs/figures
 py=/usr/bin/python3
@@ -57,4 +57,9 @@ bash benchmarks/compare_strokes.sh build/release "$out"
 # about 4 min.
 step "extra: Fig. 5 at 40 + 20 periods"
 bash benchmarks/fig5_long.sh build/release "$out"
+# The best reward of each stroke parameterisation on the noise-free MockPlate (docs/learning.md):
+# a few seconds.
+step "extra: the best stroke of each parameterisation"
+"$bin/stroke_optimum" --out "$out/stroke_optimum.csv"
+$py benchmarks/plot_stroke_optimum.py "$out/stroke_optimum.csv" "$out/stroke_optimum.png"
 echo "figures regenerated in $out/"
