@@ -435,6 +435,10 @@ int learn(Rig& rig, const Options& o, const P& stroke, const typename P::Paramet
                static_cast<unsigned long long>(summary.faults), progress.seconds_since_start(),
                rewards.first_mean(), rewards.last_mean(), rewards.size(), w_text.c_str(),
                o.log.c_str(), o.checkpoint.c_str());
+  if constexpr (requires { P::kLearnsTiming; }) {  // w ends with the coordinates of T and A
+    const auto z = stroke.waveform(w);
+    std::fprintf(stderr, "  learned: T = %.4f s, A = %.4f m\n", z.period(), z.amplitude());
+  }
   if (!o.plot_dir.empty()) {
     plot(o, stroke, w0 / w0.norm() * w.norm(), summary.trials);
     std::fprintf(stderr, "  plots: %s/learning_curve.png %s/waveforms.png\n", o.plot_dir.c_str(),
