@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target wpg-snr-curves reward_signals mock_plate_figures \
-  mock_plate_optimum learning_curves stroke_waveforms wpg-learn
+  mock_plate_optimum learning_curves stroke_waveforms wpg-learn stroke_optimum
 bin=build/release/benchmarks
 out=docs/figures
 py=/usr/bin/python3
@@ -45,4 +45,21 @@ build/release/examples/wpg-learn --quiet --overwrite --log "$out/readme_learning
 "$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
   --csv "$out/readme_learning_waveforms.csv"
 $py benchmarks/plot_learning.py "$out"
+# Learning the period and the amplitude with the shape, paper sec. 6.1 (docs/learning.md): 10
+# wpg-learn runs of 400 trials, about 5 s.
+step "extra: learning T and A with the shape (paper sec. 6.1)"
+bash benchmarks/learn_timing.sh build/release "$out"
+# Parameterisations, eligibility traces and starts, paper secs. 6.1 and 6.3 (docs/learning.md):
+# 82 wpg-learn runs, about 1 min.
+step "extra: parameterisations, traces and starts (paper secs. 6.1, 6.3)"
+bash benchmarks/compare_strokes.sh build/release "$out"
+# Fig. 5 at the paper's evaluation length, 40 recorded + 20 settling periods (docs/learning.md):
+# about 4 min.
+step "extra: Fig. 5 at 40 + 20 periods"
+bash benchmarks/fig5_long.sh build/release "$out"
+# The best reward of each stroke parameterisation on the noise-free MockPlate (docs/learning.md):
+# a few seconds.
+step "extra: the best stroke of each parameterisation"
+"$bin/stroke_optimum" --out "$out/stroke_optimum.csv"
+$py benchmarks/plot_stroke_optimum.py "$out/stroke_optimum.csv" "$out/stroke_optimum.png"
 echo "figures regenerated in $out/"
