@@ -11,6 +11,9 @@ option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_UNITY_BUILD_TESTS
        "Compile the test files as one translation unit (OFF: one per file, for editing a test)" ON)
 option(WPG_WARNINGS_AS_ERRORS "Treat compiler warnings as errors in wpg's own targets" OFF)
+option(WPG_BUILD_FIRMWARE
+       "Build the rig firmware (firmware/) and test it in QEMU, if arm-none-eabi-gcc and qemu-system-arm are found"
+       ${PROJECT_IS_TOP_LEVEL})
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
@@ -59,6 +62,29 @@ if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   target_include_directories(wpg_tool PUBLIC ${PROJECT_BINARY_DIR}/generated)
   target_link_libraries(wpg_tool PUBLIC CLI11::CLI11)
   target_compile_features(wpg_tool PUBLIC cxx_std_20)
+endif()
+
+# The rig firmware (docs/firmware.md): a separate CMake project for the arm-none-eabi toolchain,
+# built as an ExternalProject when the toolchain and QEMU are found (scripts/setup.sh installs
+# them); the tests then run it in qemu-system-arm against PlateDriver.
+if(WPG_BUILD_FIRMWARE)
+  find_program(WPG_ARM_GCC arm-none-eabi-gcc)
+  find_program(WPG_QEMU_ARM qemu-system-arm)
+  if(WPG_ARM_GCC AND WPG_QEMU_ARM)
+    include(ExternalProject)
+    set(WPG_FIRMWARE_DIR ${PROJECT_BINARY_DIR}/firmware)
+    ExternalProject_Add(
+      wpg_firmware
+      SOURCE_DIR ${PROJECT_SOURCE_DIR}/firmware
+      BINARY_DIR ${WPG_FIRMWARE_DIR}
+      CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/firmware/cmake/arm-none-eabi.cmake
+      BUILD_ALWAYS ON
+      INSTALL_COMMAND ""
+      BUILD_BYPRODUCTS ${WPG_FIRMWARE_DIR}/wpg-fw-sim.elf ${WPG_FIRMWARE_DIR}/wpg-fw-board.elf)
+  else()
+    message(STATUS "wpg: the rig firmware is not built: it needs arm-none-eabi-gcc and "
+                   "qemu-system-arm (scripts/setup.sh installs them)")
+  endif()
 endif()
 
 if(WPG_BUILD_BENCHMARKS)

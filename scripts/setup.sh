@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3-numpy python3-scipy python3-matplotlib
   hyperfine bc
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
 )
 
 missing=()

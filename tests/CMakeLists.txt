@@ -18,6 +18,11 @@ target_compile_definitions(wpg_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 target_link_libraries(wpg_tests PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
 gtest_discover_tests(wpg_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# The firmware's tests (test_rig_conformance.cpp, "The firmware in QEMU") run its image from
+# ../firmware beside this program, with the qemu-system-arm on PATH; they skip without them.
+if(TARGET wpg_firmware)
+  add_dependencies(wpg_tests wpg_firmware)
+endif()
 
 # The trial log and checkpoint once more on the standard-C++ path of detail/file_io.hpp, the one a
 # non-POSIX system compiles.
@@ -53,6 +58,24 @@ if(WPG_BUILD_EXAMPLES)
   add_test(NAME cli.wpg_learn_rig COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wpg_learn_rig.sh
                                           $<TARGET_FILE:wpg-learn> $<TARGET_FILE:wpg-rig-sim>)
   set_tests_properties(cli.wpg_learn_rig PROPERTIES TIMEOUT 300)
+endif()
+
+# The firmware: its images link no allocator (the build checks it too), and wpg-learn runs 20
+# trials against it in QEMU.
+if(TARGET wpg_firmware)
+  find_program(WPG_ARM_NM arm-none-eabi-nm REQUIRED)
+  foreach(variant IN ITEMS sim board)
+    add_test(NAME firmware.no_heap.${variant}
+             COMMAND ${CMAKE_COMMAND} -DNM=${WPG_ARM_NM}
+                     -DELF=${WPG_FIRMWARE_DIR}/wpg-fw-${variant}.elf
+                     -P ${PROJECT_SOURCE_DIR}/firmware/cmake/check_no_heap.cmake)
+  endforeach()
+  if(WPG_BUILD_EXAMPLES)
+    add_test(NAME cli.wpg_learn_firmware
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/wpg_learn_firmware.sh
+                     $<TARGET_FILE:wpg-learn> ${WPG_QEMU_ARM} ${WPG_FIRMWARE_DIR}/wpg-fw-sim.elf)
+    set_tests_properties(cli.wpg_learn_firmware PROPERTIES TIMEOUT 120)
+  endif()
 endif()
 
 # Every executable: --version, --help with examples and exit codes, exit code 2 for a bad flag or

@@ -1,15 +1,18 @@
-// One RigInterface conformance suite, run against MockPlate in-process and against PlateDriver
-// talking to a RigEmulator (the engine of wpg-rig-sim) over TCP and over a pseudo-terminal; then
-// one test per fault scenario, and the equivalence of learning through the driver with learning
-// on the in-process MockPlate.
+// One RigInterface conformance suite, run against MockPlate in-process, against PlateDriver
+// talking to a RigEmulator (the engine of wpg-rig-sim) over TCP and over a pseudo-terminal, and
+// against PlateDriver talking to the rig firmware in QEMU; then one test per fault scenario, the
+// equivalence of learning through the driver with learning on the in-process MockPlate, and the
+// firmware's own scenarios.
 #include <array>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -24,6 +27,7 @@
 
 #include "support/allocation_counter.hpp"
 #include "support/error_message.hpp"
+#include "support/qemu_firmware.hpp"
 #include "support/temp_dir.hpp"
 #include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
@@ -90,20 +94,53 @@ class PtyEmulator {
 
 // ----- the rigs under the conformance suite -----
 
+// kMockPlant: the rig is a MockPlate, so its records must equal the in-process mock's bit for bit.
 struct MockRig {
+  static constexpr bool kMockPlant = true;
   wpg::MockPlate plate{{.seed = kSeed}};
   wpg::MockPlate& rig() { return plate; }
 };
 struct TcpDriverRig {
+  static constexpr bool kMockPlant = true;
   TcpEmulator emulator;
   PlateDriver driver = PlateDriver::open(emulator.address());
   PlateDriver& rig() { return driver; }
 };
 struct PtyDriverRig {
+  static constexpr bool kMockPlant = true;
   PtyEmulator emulator;
   PlateDriver driver = PlateDriver::open(emulator.address());
   PlateDriver& rig() { return driver; }
 };
+/// The rig firmware in QEMU (docs/firmware.md), when it is built: another plant, so its records
+/// are checked by what every rig must give (the commands played, the heave tracking them), not
+/// against the mock's.
+struct FirmwareDriverRig {
+  static constexpr bool kMockPlant = false;
+  std::optional<wpg::testing::QemuFirmware> qemu;
+  std::optional<PlateDriver> driver;
+  FirmwareDriverRig() {
+    if (wpg::testing::QemuFirmware::available()) {
+      qemu.emplace();
+      driver.emplace(PlateDriver::open(qemu->address()));
+    }
+  }
+  PlateDriver& rig() { return *driver; }
+};
+constexpr const char* kNoFirmware =
+    "the rig firmware is not built (it needs arm-none-eabi-gcc and qemu-system-arm)";
+
+/// What the firmware announces at the hello (firmware/src/rig.h, docs/firmware.md): the mock's
+/// plate and limits, but periods of at most 4 s, as its 64 KB of RAM hold 4000 setpoints.
+const wpg::RigInfo kFirmwareInfo{.sample_rate_hz = 1000.0,
+                                 .plate_mass_kg = 0.515,
+                                 .lever_radius_m = 0.36,
+                                 .limits = {.max_abs_z_m = 0.05,
+                                            .max_abs_velocity_m_s = 1.0,
+                                            .max_abs_acceleration_m_s2 = 40.0,
+                                            .min_period_s = 0.2,
+                                            .max_period_s = 4.0,
+                                            .max_periods = 10000}};
 
 /// One period of A sin(2 pi t / T) at the rig's rate.
 std::vector<double> sine(const wpg::RigInfo& info, double amplitude_m, double period_s) {
@@ -131,12 +168,18 @@ void expect_same_record(const wpg::StrokeRecord& a, const wpg::StrokeRecord& b) 
 template <class T>
 class RigConformance : public ::testing::Test {
  protected:
+  void SetUp() override {
+    if constexpr (std::is_same_v<T, FirmwareDriverRig>) {
+      if (!fixture.driver)
+        GTEST_SKIP() << kNoFirmware;
+    }
+  }
   T fixture;
   /// The same plate in-process: every rig must produce its records bit for bit.
   wpg::MockPlate reference{{.seed = kSeed}};
 };
 
-using Rigs = ::testing::Types<MockRig, TcpDriverRig, PtyDriverRig>;
+using Rigs = ::testing::Types<MockRig, TcpDriverRig, PtyDriverRig, FirmwareDriverRig>;
 class RigNames {
  public:
   template <class T>
@@ -145,8 +188,10 @@ class RigNames {
       return "MockPlate";
     else if constexpr (std::is_same_v<T, TcpDriverRig>)
       return "PlateDriverTcp";
-    else
+    else if constexpr (std::is_same_v<T, PtyDriverRig>)
       return "PlateDriverPty";
+    else
+      return "PlateDriverFirmware";
   }
 };
 TYPED_TEST_SUITE(RigConformance, Rigs, RigNames);
@@ -155,7 +200,7 @@ TYPED_TEST(RigConformance, ReportsTheRigsInformationExactly) {
   auto& rig = this->fixture.rig();
   static_assert(wpg::RigInterface<std::remove_reference_t<decltype(rig)>>);
   const wpg::RigInfo& info = rig.info();
-  const wpg::RigInfo& truth = this->reference.info();
+  const wpg::RigInfo& truth = TypeParam::kMockPlant ? this->reference.info() : kFirmwareInfo;
   EXPECT_NO_THROW(info.limits.validate());
   EXPECT_EQ(info.sample_rate_hz, truth.sample_rate_hz);
   EXPECT_EQ(info.plate_mass_kg, truth.plate_mass_kg);
@@ -182,7 +227,8 @@ TYPED_TEST(RigConformance, RunRecordsThePeriodsAfterSettlingBitForBitAsTheMock) 
       ASSERT_EQ(record.z_command_m(i), z[static_cast<std::size_t>(i) % z.size()]);
       ASSERT_LT(std::abs(record.z_measured_m(i) - record.z_command_m(i)), 0.01);
     }
-    expect_same_record(record, expected);
+    if constexpr (TypeParam::kMockPlant)
+      expect_same_record(record, expected);
   }
   EXPECT_GT(record.start_time_s, 1.5);  // the second run's recording starts after 2.5 s played
 }
@@ -213,7 +259,8 @@ TYPED_TEST(RigConformance, RejectsATrajectoryBeyondTheLimitsBeforeAnythingMoves)
   // Nothing moved: the next run matches a plate that never saw the bad ones.
   ASSERT_TRUE(rig.run(z, {.period_s = 0.5}, record).ok());
   ASSERT_TRUE(this->reference.run(z, {.period_s = 0.5}, expected).ok());
-  expect_same_record(record, expected);
+  if constexpr (TypeParam::kMockPlant)
+    expect_same_record(record, expected);
 }
 
 TYPED_TEST(RigConformance, StopIsSafeAtAnyTimeAndParksTheHeave) {
@@ -1076,5 +1123,273 @@ INSTANTIATE_TEST_SUITE_P(
                       RigEmulatorParams{.stall_after = 100}, RigEmulatorParams{.fault_after = 100},
                       RigEmulatorParams{.nan_samples = 0.3}),
     fault_name);
+
+// ----- the firmware in QEMU (docs/firmware.md) -----
+//
+// The rig's side written for a microcontroller from docs/protocol.md alone, run in
+// qemu-system-arm. The conformance suite above runs on it (PlateDriverFirmware); these are its
+// own scenarios. Each boots a fresh firmware; QEMU is killed at the end of the test.
+
+using wpg::testing::QemuFirmware;
+namespace proto = wpg::protocol;
+
+/// The firmware plays in real time, and a RawClient sends no heartbeat: a watchdog that outlasts
+/// the tests' runs.
+constexpr std::uint16_t kLongWatchdogMs = 10000;
+
+/// The run `run`'s messages until its final Status: its batches must come in order, whole and
+/// each sample once. Returns the final Status, and the samples in `streamed`.
+proto::Status stream_of_run(RawClient& client, std::uint32_t run,
+                            std::vector<proto::Sample>& streamed) {
+  streamed.clear();
+  for (;;) {
+    const auto m = client.next();
+    if (const auto* b = std::get_if<proto::SampleBatch>(&m)) {
+      EXPECT_EQ(b->run_seq, run);
+      EXPECT_EQ(b->first_index, streamed.size()) << "a gap or a repeat in the sample indices";
+      streamed.insert(streamed.end(), b->samples.begin(), b->samples.begin() + b->count);
+    }
+    if (const auto* s = std::get_if<proto::Status>(&m)) {
+      if (s->run_seq == run && s->snapshot.state != proto::RigState::running)
+        return *s;
+    }
+    if (::testing::Test::HasFailure())  // no message within a second
+      return {};
+  }
+}
+
+TEST(Firmware, EveryRunStreamsWholeContiguousPeriodsWithoutGapsOrRepeats) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  RawClient client(fw.address(), kLongWatchdogMs);
+  std::vector<proto::Sample> streamed;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int periods = 1 + trial % 2, settling = trial % 3 == 0 ? 1 : 0;
+    const auto z = sine(client.info, 0.01 + 0.0005 * trial, 0.2);
+    client.upload(z, proto::crc32_of(z));
+    const std::uint32_t run =
+        client.send(proto::Start{.settling_periods = settling, .periods = periods});
+    const proto::Status end = stream_of_run(client, run, streamed);
+    ASSERT_EQ(end.snapshot.state, proto::RigState::idle) << trial << ": " << end.detail.view();
+    ASSERT_EQ(streamed.size(), z.size() * static_cast<std::size_t>(periods)) << trial;
+    EXPECT_EQ(end.recorded_samples, streamed.size());
+    for (std::size_t i = 0; i < streamed.size(); ++i)  // whole periods from the period's start
+      ASSERT_EQ(streamed[i].z_command_m, z[i % z.size()]) << trial << ", sample " << i;
+  }
+}
+
+TEST(Firmware, TheWatchdogStopsTheMotionWithinItsTimeWhenTheHostGoesSilent) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  {
+    RawClient client(fw.address(), 30);
+    const auto z = sine(client.info, 0.02, 0.5);
+    client.upload(z, proto::crc32_of(z));
+    const std::uint32_t run = client.send(proto::Start{.settling_periods = 0, .periods = 2});
+    const auto t0 = Clock::now();  // a 1 s run, and from now on silence
+    proto::Status status;
+    do {
+      status = client.wait_for<proto::Status>(std::chrono::milliseconds(500));
+    } while (!::testing::Test::HasFailure() &&
+             (status.run_seq != run || status.snapshot.state == proto::RigState::running));
+    const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+    EXPECT_EQ(status.snapshot.state, proto::RigState::fault);
+    EXPECT_EQ(status.snapshot.fault_code, proto::wire_code(RigFaultCode::communication));
+    EXPECT_TRUE(status.snapshot.recoverable);
+    EXPECT_NE(status.detail.view().find("watchdog"), std::string_view::npos);
+    EXPECT_GE(waited, 0.025);
+    EXPECT_LT(waited, 0.5);  // 30 ms and a status period, well before the run's end
+    // The motion stopped at the trip: no sample is recorded after it.
+    EXPECT_LT(status.recorded_samples, 500u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    EXPECT_EQ(client.wait_for<proto::Status>().recorded_samples, status.recorded_samples);
+  }
+  // A driver clears the recoverable fault and runs afresh; its heartbeat feeds the watchdog.
+  PlateDriver driver = PlateDriver::open(fw.address());
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  EXPECT_TRUE(o.status.ok()) << o.status.fault().detail;
+}
+
+TEST(Firmware, ACorruptUploadIsRefusedByItsCrcAndConsumed) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  RawClient client(fw.address(), kLongWatchdogMs);
+  const auto z = sine(client.info, 0.02, 0.2);
+  const std::uint32_t crc = proto::crc32_of(z);
+  auto corrupt = z;  // one bit of one setpoint flipped on the way, under the true CRC
+  corrupt[57] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(corrupt[57]) ^ 1u);
+  const proto::Start start{.settling_periods = 0, .periods = 1};
+  client.upload(corrupt, crc);
+  client.send(start);
+  EXPECT_EQ(client.wait_for<proto::Nack>().code, proto::NackCode::checksum);
+  client.send(start);  // the refused upload was consumed
+  EXPECT_EQ(client.wait_for<proto::Nack>().code, proto::NackCode::no_trajectory);
+  client.upload(z, crc ^ 0x80000000u);  // the CRC corrupted instead
+  client.send(start);
+  EXPECT_EQ(client.wait_for<proto::Nack>().code, proto::NackCode::checksum);
+  client.upload(z, crc);
+  const std::uint32_t run = client.send(start);
+  EXPECT_EQ(client.wait_for<proto::Ack>().command_seq, run);
+  std::vector<proto::Sample> streamed;
+  EXPECT_EQ(stream_of_run(client, run, streamed).snapshot.state, proto::RigState::idle);
+}
+
+TEST(Firmware, AnEmergencyStopMidRunLatchesUntilClearedAndTheRigRunsAgain) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  {
+    RawClient client(fw.address(), kLongWatchdogMs);
+    const auto z = sine(client.info, 0.02, 0.5);
+    client.upload(z, proto::crc32_of(z));
+    client.send(proto::Start{.settling_periods = 0, .periods = 2});
+    (void)client.wait_for<proto::SampleBatch>();  // running
+    client.send(proto::EmergencyStop{});
+    (void)client.wait_for<proto::Ack>();
+    const auto status = client.wait_for<proto::Status>();
+    EXPECT_EQ(status.snapshot.state, proto::RigState::fault);
+    EXPECT_EQ(status.snapshot.fault_code, proto::wire_code(RigFaultCode::emergency_stop));
+    EXPECT_FALSE(status.snapshot.recoverable);
+    EXPECT_EQ(status.snapshot.held_z_m, 0.0);  // the next trajectory starts at the park, 0
+    EXPECT_LT(status.recorded_samples, 1000u);
+    // Latched: a new upload is refused with the fault's text, a Stop leaves it latched.
+    client.send(proto::TrajectoryBegin{.period_s = 0.5, .samples = 500, .crc32 = 0});
+    const auto refused = client.wait_for<proto::Nack>();
+    EXPECT_EQ(refused.code, proto::NackCode::fault_latched);
+    EXPECT_NE(refused.detail.view().find("emergency stop"), std::string_view::npos);
+    client.send(proto::Stop{});
+    EXPECT_EQ(client.wait_for<proto::Ack>().snapshot.state, proto::RigState::fault);
+  }
+  // Through the driver: a run reports the latched stop, clear_fault() releases it.
+  PlateDriver driver = PlateDriver::open(fw.address());
+  wpg::StrokeRecord record;
+  const auto o = run_trials(driver, 1, record)[0];
+  ASSERT_FALSE(o.status.ok());
+  EXPECT_EQ(o.status.fault().code, RigFaultCode::emergency_stop);
+  ASSERT_TRUE(driver.clear_fault().ok());
+  EXPECT_TRUE(run_trials(driver, 1, record)[0].status.ok());
+  ASSERT_TRUE(driver.emergency_stop().ok());  // and once more, idle, through the driver
+  EXPECT_EQ(run_trials(driver, 1, record)[0].status.fault().code, RigFaultCode::emergency_stop);
+  ASSERT_TRUE(driver.clear_fault().ok());
+  EXPECT_TRUE(run_trials(driver, 1, record)[0].status.ok());
+}
+
+// docs/protocol.md, section 4, "Start": the checks a rig applies, spelled out. Both ends decide
+// the edges alike: |z| up to fl(max_abs_z_m + 8 eps max_abs_z_m), a period within 1e-9 of a
+// whole number of samples.
+TEST(Firmware, DecidesTheEdgesOfItsLimitsAsTheHostDoes) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  RawClient client(fw.address(), kLongWatchdogMs);
+  const auto accepted_by_firmware = [&](const std::vector<double>& z, double period_s) {
+    client.send(proto::TrajectoryBegin{.period_s = period_s,
+                                       .samples = static_cast<std::uint32_t>(z.size()),
+                                       .crc32 = proto::crc32_of(z)});
+    (void)client.wait_for<proto::Ack>();
+    for (std::size_t at = 0; at < z.size(); at += proto::kMaxChunkSamples) {
+      proto::TrajectoryChunk c{
+          .offset = static_cast<std::uint32_t>(at),
+          .count = static_cast<std::uint8_t>(std::min(proto::kMaxChunkSamples, z.size() - at))};
+      std::copy_n(z.begin() + static_cast<std::ptrdiff_t>(at), c.count, c.setpoints_m.begin());
+      client.send(c);
+      (void)client.wait_for<proto::Ack>();
+    }
+    const std::uint32_t run = client.send(proto::Start{.settling_periods = 0, .periods = 1});
+    for (;;) {
+      const auto m = client.next();
+      if (const auto* n = std::get_if<proto::Nack>(&m)) {
+        EXPECT_EQ(n->code, proto::NackCode::limit_violation) << n->detail.view();
+        return false;
+      }
+      if (const auto* a = std::get_if<proto::Ack>(&m); a != nullptr && a->command_seq == run) {
+        std::vector<proto::Sample> streamed;
+        (void)stream_of_run(client, run, streamed);
+        return true;
+      }
+      if (::testing::Test::HasFailure())
+        return false;
+    }
+  };
+  const auto accepted_by_host = [&](const std::vector<double>& z, double period_s) {
+    try {
+      wpg::check_trajectory(client.info, z, {.period_s = period_s}, 0.0);
+      return true;
+    } catch (const wpg::InvalidArgument&) {
+      return false;
+    }
+  };
+  auto z = sine(client.info, 0.05, 0.5);
+  ASSERT_EQ(z[125], 0.05);  // the peak, at the limit
+  std::vector<bool> verdicts;
+  for (int ulps = 12; ulps <= 14; ++ulps) {
+    double peak = 0.05;
+    for (int k = 0; k < ulps; ++k)
+      peak = std::nextafter(peak, 1.0);
+    z[125] = peak;
+    const bool host = accepted_by_host(z, 0.5);
+    EXPECT_EQ(accepted_by_firmware(z, 0.5), host) << ulps << " ulps above max_abs_z_m";
+    verdicts.push_back(host);
+  }
+  EXPECT_EQ(verdicts, (std::vector<bool>{true, true, false}));  // 13 ulps in, 14 out
+  z[125] = 0.05;
+  for (const double relative : {4e-10, 4e-9}) {  // 500.0000002 samples is 500, 500.000002 is not
+    const double period_s = 0.5 * (1.0 + relative);
+    const bool host = accepted_by_host(z, period_s);
+    EXPECT_EQ(accepted_by_firmware(z, period_s), host) << relative;
+    EXPECT_EQ(host, relative < 1e-9);
+  }
+}
+
+// docs/protocol.md, section 4, "Resend": a rig with little memory keeps its latest samples only.
+TEST(Firmware, ResendsTheSamplesItStillHoldsAndNoOlderOnes) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  RawClient client(fw.address(), kLongWatchdogMs);
+  const auto z = sine(client.info, 0.02, 0.5);
+  client.upload(z, proto::crc32_of(z));
+  const std::uint32_t run = client.send(proto::Start{.settling_periods = 0, .periods = 2});
+  std::vector<proto::Sample> streamed;
+  ASSERT_EQ(stream_of_run(client, run, streamed).snapshot.state, proto::RigState::idle);
+  ASSERT_EQ(streamed.size(), 1000u);
+  // The firmware holds the last 512: samples 0..487 are gone, so the first request sends
+  // nothing and the first batch to come answers the second.
+  client.send(proto::Resend{.run_seq = run, .first_index = 0, .count = 10});
+  client.send(proto::Resend{.run_seq = run, .first_index = 980, .count = 20});
+  const auto b = client.wait_for<proto::SampleBatch>();
+  ASSERT_EQ(b.first_index, 980u);
+  ASSERT_EQ(b.count, 20u);
+  for (std::size_t k = 0; k < b.count; ++k)
+    EXPECT_EQ(b.samples[k].force_n, streamed[980 + k].force_n);
+}
+
+// Its footprint at run time (docs/performance.md, "Rig firmware"), from the console's telemetry.
+TEST(Firmware, ItsLoopKeepsItsDeadlineAndItsStackStaysInItsRegion) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw(QemuFirmware::Clock::instructions);
+  PlateDriver driver = PlateDriver::open(fw.address());
+  wpg::StrokeRecord record;
+  for (const auto& o : run_trials(driver, 3, record))
+    EXPECT_TRUE(o.status.ok()) << o.status.fault().detail;
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // the next telemetry line
+  const long long stack = fw.telemetry("stack_peak_bytes");
+  const long long cycles = fw.telemetry("max_tick_cycles");
+  EXPECT_GT(stack, 0);
+  EXPECT_LT(stack, fw.telemetry("stack_bytes"));
+  EXPECT_GT(cycles, 0);
+  EXPECT_LT(cycles, 50000);  // a tick's 1 ms at 50 MHz
+  EXPECT_EQ(fw.telemetry("bad_frames"), 0);
+  EXPECT_EQ(fw.telemetry("rx_overflows"), 0);
+  ::testing::Test::RecordProperty("stack_peak_bytes", std::to_string(stack));
+  ::testing::Test::RecordProperty("max_tick_cycles", std::to_string(cycles));
+  std::cout << "firmware: stack peak " << stack << " B, longest tick " << cycles
+            << " SysTick counts, " << fw.telemetry("overruns") << " late ticks\n";
+}
 
 }  // namespace

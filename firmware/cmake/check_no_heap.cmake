@@ -1,0 +1,10 @@
+# Fails the build if the firmware image links an allocator (docs/firmware.md, "No heap").
+execute_process(COMMAND ${NM} ${ELF} OUTPUT_VARIABLE symbols RESULT_VARIABLE result)
+if(NOT result EQUAL 0)
+  message(FATAL_ERROR "${NM} ${ELF} failed")
+endif()
+foreach(name IN ITEMS malloc calloc realloc free _sbrk sbrk _malloc_r _free_r __cxa_allocate_exception)
+  if(symbols MATCHES "[ \t]${name}\n")
+    message(FATAL_ERROR "${ELF} links ${name}: the firmware must not use a heap")
+  endif()
+endforeach()
