@@ -862,6 +862,47 @@ TEST(RigEmulator, WatchdogStopsTheRunWhenTheHostGoesSilent) {
   EXPECT_GE(o.seconds, 0.2);  // real time
 }
 
+/// docs/protocol.md, section 3: a Status counts the samples its run has recorded so far, and a
+/// latched fault holds the next trajectory's start at the park, z = 0 (Snapshot.held_z_m). The
+/// same test on both ends: the emulator here, the firmware in QEMU below.
+void expect_progress_and_park_at_zero(RawClient& client) {
+  const auto z = sine(client.info, 0.02, 0.5);
+  client.upload(z, wpg::protocol::crc32_of(z));
+  const std::uint32_t run = client.send(wpg::protocol::Start{.settling_periods = 1, .periods = 2});
+  std::uint32_t last = 0;
+  bool partway = false;
+  for (;;) {
+    const auto s = client.wait_for<wpg::protocol::Status>();
+    if (::testing::Test::HasFailure())
+      return;
+    if (s.run_seq != run)
+      continue;
+    EXPECT_GE(s.recorded_samples, last);
+    last = s.recorded_samples;
+    if (s.snapshot.state != wpg::protocol::RigState::running) {
+      EXPECT_EQ(s.snapshot.state, wpg::protocol::RigState::idle);
+      EXPECT_EQ(last, 1000u);  // the 2 recorded periods, not the settling one
+      break;
+    }
+    partway = partway || (last > 0 && last < 1000);
+  }
+  EXPECT_TRUE(partway) << "no Status of the run counted part of it";
+  client.upload(z, wpg::protocol::crc32_of(z));
+  client.send(wpg::protocol::Start{.settling_periods = 0, .periods = 2});
+  const auto batch = client.wait_for<wpg::protocol::SampleBatch>();
+  EXPECT_NE(batch.samples[batch.count - 1].z_command_m, 0.0);  // under way
+  client.send(wpg::protocol::EmergencyStop{});
+  const auto ack = client.wait_for<wpg::protocol::Ack>();
+  EXPECT_EQ(ack.snapshot.state, wpg::protocol::RigState::fault);
+  EXPECT_EQ(ack.snapshot.held_z_m, 0.0);
+}
+
+TEST(RigEmulator, AStatusCountsTheSamplesRecordedSoFarAndAFaultParksTheNextStartAtZero) {
+  TcpEmulator emu(faulty({.realtime = true}));
+  RawClient client(emu.address(), 10000);
+  expect_progress_and_park_at_zero(client);
+}
+
 // ----- addresses and listeners -----
 
 TEST(RigAddress, ParsesTcpAndSerialAndRejectsTheRestWithTheAcceptedForms) {
@@ -1366,6 +1407,14 @@ TEST(Firmware, ResendsTheSamplesItStillHoldsAndNoOlderOnes) {
   ASSERT_EQ(b.count, 20u);
   for (std::size_t k = 0; k < b.count; ++k)
     EXPECT_EQ(b.samples[k].force_n, streamed[980 + k].force_n);
+}
+
+TEST(Firmware, AStatusCountsTheSamplesRecordedSoFarAndAFaultParksTheNextStartAtZero) {
+  if (!QemuFirmware::available())
+    GTEST_SKIP() << kNoFirmware;
+  QemuFirmware fw;
+  RawClient client(fw.address(), kLongWatchdogMs);
+  expect_progress_and_park_at_zero(client);
 }
 
 // Its footprint at run time (docs/performance.md, "Rig firmware"), from the console's telemetry.

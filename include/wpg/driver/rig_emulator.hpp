@@ -223,7 +223,10 @@ class RigEmulator {
     protocol::Status s;
     s.snapshot = snapshot();
     s.run_seq = m_run_seq;
-    s.recorded_samples = static_cast<std::uint32_t>(m_record.size());
+    // The samples of the run recorded so far (the settling ones are not recorded).
+    s.recorded_samples = static_cast<std::uint32_t>(
+        std::min<std::size_t>(m_played > m_settling_samples ? m_played - m_settling_samples : 0,
+                              static_cast<std::size_t>(m_record.size())));
     s.start_time_s = m_record.start_time_s;
     if (m_fault)
       s.detail.assign(m_fault->detail);

@@ -210,7 +210,7 @@ struct Status {
   Snapshot snapshot{};
   /// Sequence number of the Start of the current or last run (0 before the first).
   std::uint32_t run_seq = 0;
-  /// Samples the run records; complete once state is idle again with no fault.
+  /// Samples of the run recorded so far; all of them once state is idle again with no fault.
   std::uint32_t recorded_samples = 0;
   /// Rig time of the first recorded sample [s].
   double start_time_s = 0.0;
