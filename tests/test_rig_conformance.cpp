@@ -112,6 +112,14 @@ struct PtyDriverRig {
   PlateDriver driver = PlateDriver::open(emulator.address());
   PlateDriver& rig() { return driver; }
 };
+/// The driver's deadlines for the firmware in QEMU: three times the defaults, as an emulated
+/// CPU on a loaded host can stall for a few hundred milliseconds (docs/firmware.md, "Tests").
+constexpr wpg::PlateDriverParams kQemuDriver{.connect_timeout_ms = 5000,
+                                             .reply_timeout_ms = 300,
+                                             .retries = 6,
+                                             .silence_timeout_ms = 750,
+                                             .heartbeat_period_ms = 20,
+                                             .watchdog_ms = 600};
 /// The rig firmware in QEMU (docs/firmware.md), when it is built: another plant, so its records
 /// are checked by what every rig must give (the commands played, the heave tracking them), not
 /// against the mock's.
@@ -122,7 +130,7 @@ struct FirmwareDriverRig {
   FirmwareDriverRig() {
     if (wpg::testing::QemuFirmware::available()) {
       qemu.emplace();
-      driver.emplace(PlateDriver::open(qemu->address()));
+      driver.emplace(PlateDriver::open(qemu->address(), kQemuDriver));
     }
   }
   PlateDriver& rig() { return *driver; }
@@ -1248,7 +1256,7 @@ TEST(Firmware, TheWatchdogStopsTheMotionWithinItsTimeWhenTheHostGoesSilent) {
     EXPECT_EQ(client.wait_for<proto::Status>().recorded_samples, status.recorded_samples);
   }
   // A driver clears the recoverable fault and runs afresh; its heartbeat feeds the watchdog.
-  PlateDriver driver = PlateDriver::open(fw.address());
+  PlateDriver driver = PlateDriver::open(fw.address(), kQemuDriver);
   wpg::StrokeRecord record;
   const auto o = run_trials(driver, 1, record)[0];
   EXPECT_TRUE(o.status.ok()) << o.status.fault().detail;
@@ -1306,7 +1314,7 @@ TEST(Firmware, AnEmergencyStopMidRunLatchesUntilClearedAndTheRigRunsAgain) {
     EXPECT_EQ(client.wait_for<proto::Ack>().snapshot.state, proto::RigState::fault);
   }
   // Through the driver: a run reports the latched stop, clear_fault() releases it.
-  PlateDriver driver = PlateDriver::open(fw.address());
+  PlateDriver driver = PlateDriver::open(fw.address(), kQemuDriver);
   wpg::StrokeRecord record;
   const auto o = run_trials(driver, 1, record)[0];
   ASSERT_FALSE(o.status.ok());
@@ -1422,7 +1430,7 @@ TEST(Firmware, ItsLoopKeepsItsDeadlineAndItsStackStaysInItsRegion) {
   if (!QemuFirmware::available())
     GTEST_SKIP() << kNoFirmware;
   QemuFirmware fw(QemuFirmware::Clock::instructions);
-  PlateDriver driver = PlateDriver::open(fw.address());
+  PlateDriver driver = PlateDriver::open(fw.address(), kQemuDriver);
   wpg::StrokeRecord record;
   for (const auto& o : run_trials(driver, 3, record))
     EXPECT_TRUE(o.status.ok()) << o.status.fault().detail;

@@ -49,7 +49,8 @@ class QemuFirmware {
         ("wpg_fw_" + std::to_string(::getpid()) + "_" + std::to_string(++s_count) + ".console");
     std::filesystem::remove(m_console);
     m_port = free_port();
-    const std::string serial0 = "tcp:127.0.0.1:" + std::to_string(m_port) + ",server=on,wait=off";
+    const std::string serial0 =
+        "tcp:127.0.0.1:" + std::to_string(m_port) + ",server=on,wait=off,nodelay=on";
     const std::string serial1 = "file:" + m_console.string();
     std::vector<std::string> args = {qemu(),           "-M",       "lm3s6965evb", "-display",
                                      "none",           "-monitor", "none",        "-kernel",
