@@ -119,6 +119,8 @@ void control_tick(void) {
                               : exit_cycles + HAL_TICK_CYCLES - entry_cycles; /* past a wrap */
   if (cycles > s_stats.max_tick_cycles)
     s_stats.max_tick_cycles = cycles;
+  if (entry_cycles > s_stats.max_entry_cycles)
+    s_stats.max_entry_cycles = entry_cycles;
 }
 
 void control_start(const double* setpoints, uint32_t n, uint32_t settling, uint32_t periods) {

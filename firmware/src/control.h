@@ -55,9 +55,10 @@ control_trip control_take_trip(void);
 double control_held_z_m(void);
 
 typedef struct {
-  uint32_t ticks;           /* ticks run */
-  uint32_t max_tick_cycles; /* longest control_tick, entry to exit, in SysTick counts */
-  uint32_t overruns;        /* ticks that ended after the next one was due */
+  uint32_t ticks;            /* ticks run */
+  uint32_t max_tick_cycles;  /* longest control_tick, entry to exit, in SysTick counts */
+  uint32_t max_entry_cycles; /* longest wait from the SysTick wrap to control_tick's start */
+  uint32_t overruns;         /* ticks that ended after the next one was due */
 } control_stats;
 control_stats control_read_stats(void);
 

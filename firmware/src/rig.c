@@ -578,6 +578,8 @@ static void telemetry(void) {
   text_add_u32(&t, st.ticks);
   text_add(&t, " max_tick_cycles=");
   text_add_u32(&t, st.max_tick_cycles);
+  text_add(&t, " max_entry_cycles=");
+  text_add_u32(&t, st.max_entry_cycles);
   text_add(&t, " overruns=");
   text_add_u32(&t, st.overruns);
   text_add(&t, " stack_peak_bytes=");
