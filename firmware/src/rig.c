@@ -184,13 +184,14 @@ static void nack_text(uint32_t seq, uint8_t code, const char* detail) {
 
 typedef enum { STOP_PARK, STOP_CUT, STOP_DONE } stop_how;
 
-/* Latches a fault: stops the motion as `how` says, keeps the first fault's text, discards the
- * upload and reports the new state at once. */
+/* Latches a fault: stops the motion as `how` says (an emergency stop cuts the drive whatever is
+ * latched already), keeps the first fault's text, discards the upload and reports the new state
+ * at once. */
 static void latch(uint8_t code, bool recoverable, const text* detail, stop_how how) {
   if (how == STOP_CUT) {
     control_cut();
     s_drive_cut = true;
-  } else if (how == STOP_PARK && (s_state == S_RUNNING || s_state != S_FAULT) && !s_drive_cut) {
+  } else if (how == STOP_PARK && s_state != S_FAULT && !s_drive_cut) {
     control_park();
   }
   if (s_state != S_FAULT) {
