@@ -20,7 +20,7 @@ static void clock_init(void) {
   rcc |= RCC_BYPASS;
   rcc &= ~RCC_USESYSDIV;
   SYSCTL_RCC = rcc;
-  rcc &= ~((0xFu << RCC_XTAL_SHIFT) | (0x3u << RCC_OSCSRC_SHIFT) | RCC_PWRDN |
+  rcc &= ~((0xFu << RCC_XTAL_SHIFT) | (0x3u << RCC_OSCSRC_SHIFT) | RCC_PWRDN | RCC_OEN |
            (0xFu << RCC_SYSDIV_SHIFT));
   rcc |= (RCC_XTAL_8MHZ << RCC_XTAL_SHIFT) | (3u << RCC_SYSDIV_SHIFT) | RCC_USESYSDIV;
   SYSCTL_RCC = rcc;

@@ -15,6 +15,7 @@
 #define RCC_SYSDIV_SHIFT 23u
 #define RCC_USESYSDIV (1u << 22)
 #define RCC_PWRDN (1u << 13)
+#define RCC_OEN (1u << 12)
 #define RCC_BYPASS (1u << 11)
 #define RCC_XTAL_SHIFT 6u
 #define RCC_XTAL_8MHZ 0xEu
