@@ -16,7 +16,8 @@ dir=$(mktemp -d)
 qemu_pid=""
 stop_qemu() {
   if [ -n "$qemu_pid" ]; then
-    kill -9 "$qemu_pid" 2>/dev/null
+    # $qemu_pid is timeout's: a TERM reaches QEMU through it, a KILL would orphan QEMU.
+    kill "$qemu_pid" 2>/dev/null
     wait "$qemu_pid" 2>/dev/null
     qemu_pid=""
   fi
