@@ -6,6 +6,7 @@ project(wpg VERSION 0.1.0 DESCRIPTION "Model-free policy-gradient learning on ph
 option(WPG_BUILD_TESTS "Build the wpg test suite" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_BENCHMARKS "Build the wpg benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_EXAMPLES "Build the wpg examples and executables" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_BUILD_PYTHON "Build the Python package wpg (pybind11; see docs/python.md)" OFF)
 option(WPG_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see scripts/run-fuzz.sh)" OFF)
 option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_UNITY_BUILD_TESTS
@@ -22,7 +23,7 @@ target_include_directories(wpg INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}
                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(wpg INTERFACE Eigen3::Eigen)
 
-if(WPG_BUILD_TESTS OR WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
+if(WPG_BUILD_TESTS OR WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES OR WPG_BUILD_PYTHON)
   # Warning flags for wpg's own executables; consumers of wpg::wpg never see them.
   add_library(wpg_warnings INTERFACE)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -66,6 +67,9 @@ if(WPG_BUILD_BENCHMARKS)
 endif()
 if(WPG_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(WPG_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(WPG_BUILD_TESTS)  # after the executables: the tests look up which exist and which install
   enable_testing()

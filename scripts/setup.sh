@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3-numpy python3-scipy python3-matplotlib
   hyperfine bc
+  pybind11-dev python3-dev python3-pytest
 )
 
 missing=()

@@ -70,3 +70,27 @@ if(tools)
                                   "${PROJECT_VERSION} (${WPG_GIT_COMMIT})" ${tools})
   set_tests_properties(cli.tools PROPERTIES TIMEOUT 300)
 endif()
+
+# The Python package (WPG_BUILD_PYTHON): the pytest suite tests/python/test_<part>.py, one ctest
+# each, with Debian's python3-pytest on the interpreter the package is built for, importing the
+# package from the build tree; the driver test also runs wpg-rig-sim. python.install installs the
+# package with `cmake --install --component python` into a DESTDIR and imports it from there.
+if(WPG_BUILD_PYTHON)
+  set(python_env "PYTHONPATH=${WPG_PYTHON_PATH}" "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET wpg-rig-sim)
+    list(APPEND python_env "WPG_RIG_SIM=$<TARGET_FILE:wpg-rig-sim>")
+  endif()
+  file(GLOB WPG_PYTHON_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file IN LISTS WPG_PYTHON_TESTS)
+    get_filename_component(name ${file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" name ${name})
+    add_test(NAME python.${name}
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
+    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 120)
+  endforeach()
+  add_test(NAME python.install
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_install.sh ${CMAKE_COMMAND}
+                   ${PROJECT_BINARY_DIR} ${Python_EXECUTABLE} ${WPG_PYTHON_INSTALL_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/python_install)
+  set_tests_properties(python.install PROPERTIES TIMEOUT 60)
+endif()

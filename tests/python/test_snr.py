@@ -1,0 +1,66 @@
+"""SNR closed forms and monte_carlo with a C++ and a batched Python cost."""
+
+import numpy as np
+import pytest
+
+import wpg
+from wpg import snr
+
+
+def test_closed_forms():
+    assert snr.noiseless_first_order_snr(5) == pytest.approx(3 / 4)  # 3 / (N - 1)
+    assert snr.snr_from_phi(5, 1.0) == pytest.approx(4 / (4 * 2))  # (phi + 3) / ((N - 1)(phi + 1))
+    model = snr.QuadraticModel(dim=5, gradient_norm=2.0, noise_variance=0.01)
+    # Shell, first order: phi = (N + 2) sigma_v^2 / (r^2 |g|^2).
+    assert snr.shell_phi(model, 0.1) == pytest.approx(7 * 0.01 / (0.01 * 4.0))
+    power = snr.shell_update_power(model, 0.1)
+    assert snr.snr(power) == pytest.approx(snr.snr_from_phi(5, snr.shell_phi(model, 0.1)))
+    best = snr.optimal_shell(snr.QuadraticModel(dim=5, curvature=1.0, noise_variance=0.01))
+    assert best.parameter == pytest.approx(np.sqrt(2 * 0.1 / 1.0))  # r* = sqrt(2 s / |h|)
+
+
+def quadratic_model_and_cost(n=5):
+    g = np.linspace(1.0, 2.0, n)
+    model = snr.QuadraticModel(dim=n, gradient_norm=float(np.linalg.norm(g)), curvature=0.5,
+                               noise_variance=0.04)
+    return model, snr.QuadraticCost(np.zeros(n), g, curvature=0.5, value=1.0), g
+
+
+def test_monte_carlo_contains_the_closed_form():
+    model, cost, _ = quadratic_model_and_cost()
+    sampler = wpg.ShellSampler(5, 0.3)
+    result = snr.monte_carlo(sampler, cost, np.zeros(5), samples=200000, noise_std=0.2, seed=3,
+                             threads=2)
+    exact = snr.snr(snr.shell_update_power(model, 0.3))
+    assert result.snr.low - result.snr.standard_error <= exact <= result.snr.high + result.snr.standard_error
+    assert result.samples == 200000
+
+
+def test_batched_python_cost_gives_the_cpp_result():
+    _, cost, g = quadratic_model_and_cost()
+    sampler = wpg.GaussianSampler(5, 0.2)
+    kwargs = dict(samples=20000, noise_std=0.1, seed=11)
+    cpp = snr.monte_carlo(sampler, cost, np.zeros(5), **kwargs)
+    calls = []
+
+    def batched(w):  # the same C++ arithmetic, called on every point at once
+        calls.append(w.shape)
+        return cost(w)
+
+    python = snr.monte_carlo(sampler, batched, np.zeros(5), threads=2, **kwargs)
+    assert calls == [(20000 + 2 * 5 + 1, 5)]  # one call: the gradient, J(w0), the samples
+    assert python.snr.value == cpp.snr.value and python.power.parallel == cpp.power.parallel
+    numpy = snr.monte_carlo(sampler, lambda w: 1.0 + w @ g + 0.25 * np.sum(w * w, axis=1),
+                            np.zeros(5), **kwargs)
+    assert numpy.snr.value == pytest.approx(cpp.snr.value, rel=1e-9)
+
+
+def test_python_cost_errors_propagate():
+    with pytest.raises(wpg.InvalidArgument, match=r"cost must return one value per row"):
+        snr.monte_carlo(wpg.ShellSampler(3, 0.1), lambda w: w, np.zeros(3), samples=1000)
+
+    def broken(w):
+        raise KeyError("from the cost")
+
+    with pytest.raises(KeyError, match="from the cost"):
+        snr.monte_carlo(wpg.ShellSampler(3, 0.1), broken, np.zeros(3), samples=1000)
