@@ -396,49 +396,86 @@ wpg::snr::MonteCarloResult monte_carlo_cpp(const S& sampler, const auto& cost, c
   return wpg::snr::monte_carlo(sampler, cost, w0, params);
 }
 
+/// The Python cost of monte_carlo_batched(): it collects the points the estimator evaluates, in
+/// the estimator's order, and has the Python cost score them kRows at a time, as one (rows, N)
+/// array per call (each a new array), keeping the values. Chunks keep the points in cache.
+class ChunkedPythonCost {
+ public:
+  static constexpr std::size_t kRows = 8192;
+
+  ChunkedPythonCost(py::function cost, std::size_t dim, std::size_t total)
+      : m_cost(std::move(cost)), m_dim(dim) {
+    m_points.reserve(kRows * dim);
+    m_values.reserve(total);
+  }
+
+  void add(const VectorXd& w) {
+    m_points.insert(m_points.end(), w.data(), w.data() + m_dim);
+    if (m_points.size() == kRows * m_dim)
+      flush();
+  }
+
+  /// Scores the points collected so far.
+  void flush() {
+    if (m_points.empty())
+      return;
+    const py::gil_scoped_acquire gil;
+    const auto rows = static_cast<py::ssize_t>(m_points.size() / m_dim);
+    py::array_t<double> batch({rows, static_cast<py::ssize_t>(m_dim)});
+    std::copy(m_points.begin(), m_points.end(), batch.mutable_data());
+    const auto values =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(m_cost(batch));
+    if (!values || values.ndim() != 1 || values.shape(0) != rows)
+      throw wpg::InvalidArgument("snr.monte_carlo: cost must return one value per row of its (" +
+                                 std::to_string(rows) + ", " + std::to_string(m_dim) +
+                                 ") argument, an array of shape (" + std::to_string(rows) + ",)");
+    m_values.insert(m_values.end(), values.data(), values.data() + rows);
+    m_points.clear();
+  }
+
+  const std::vector<double>& values() const noexcept { return m_values; }
+
+ private:
+  py::function m_cost;
+  std::size_t m_dim;
+  std::vector<double> m_points;
+  std::vector<double> m_values;
+};
+
 /// monte_carlo with a Python cost of a whole batch: the estimator's draws do not depend on the
-/// cost's values, so one pass records every point the estimator evaluates (in its order, on one
-/// thread), one Python call evaluates them as an (M, N) array, and a second pass replays the
-/// values. The result is the one monte_carlo gives with the same cost in C++.
+/// cost's values, so one pass collects every point the estimator evaluates (in its order, on one
+/// thread) and has the Python cost score them in chunks (ChunkedPythonCost), and a second pass
+/// replays the values. The result is the one monte_carlo gives with the same cost in C++.
 template <class S>
-wpg::snr::MonteCarloResult monte_carlo_batched(const S& sampler, const py::function& cost,
+wpg::snr::MonteCarloResult monte_carlo_batched(const S& sampler, py::function cost,
                                                const VectorXd& w0,
                                                wpg::snr::MonteCarloParams<> params) {
   params.threads = 1;
   const auto dim = static_cast<std::size_t>(sampler.dim());
-  auto points = std::make_unique<std::vector<double>>();
-  {
-    std::vector<double>* record = points.get();
-    // Its values only steer the finite-difference gradient, which must not be zero.
-    const auto recording = [record, dim](const VectorXd& w) {
-      record->insert(record->end(), w.data(), w.data() + dim);
-      return w.sum();
-    };
-    const py::gil_scoped_release nogil;
-    points->reserve((params.samples + 2 * dim + 1) * dim);
-    (void)wpg::snr::monte_carlo(sampler, recording, w0, params);
-  }
-  const auto rows = static_cast<py::ssize_t>(points->size() / dim);
-  std::vector<double>* raw = points.release();
-  const py::capsule owner(raw, [](void* p) { delete static_cast<std::vector<double>*>(p); });
-  const py::array_t<double> batch({rows, static_cast<py::ssize_t>(dim)}, raw->data(), owner);
-  const auto values =
-      py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(cost(batch));
-  if (!values || values.ndim() != 1 || values.shape(0) != rows)
-    throw wpg::InvalidArgument("snr.monte_carlo: cost must return one value per row of its (" +
-                               std::to_string(rows) + ", " + std::to_string(dim) +
-                               ") argument, an array of shape (" + std::to_string(rows) + ",)");
-  const double* replay = values.data();
+  ChunkedPythonCost chunks(std::move(cost), dim, params.samples + 2 * dim + 1);
+  const py::gil_scoped_release nogil;
+  // Its values only steer the finite-difference gradient, which must not be zero.
+  const auto collecting = [&chunks](const VectorXd& w) {
+    chunks.add(w);
+    return w.sum();
+  };
+  (void)wpg::snr::monte_carlo(sampler, collecting, w0, params);
+  chunks.flush();
+  const double* replay = chunks.values().data();
   std::size_t next = 0;
   const auto replaying = [replay, &next](const VectorXd&) { return replay[next++]; };
-  const py::gil_scoped_release nogil;
   return wpg::snr::monte_carlo(sampler, replaying, w0, params);
+}
+
+/// A new numpy array holding `v`.
+py::array_t<double> array_of(const VectorXd& v) {
+  return py::array_t<double>(v.size(), v.data());
 }
 
 py::array_t<double> draw(auto& sampler, wpg::Rng& rng) {
   VectorXd z(sampler.dim());
   sampler.draw(rng, z);
-  return py::cast(std::move(z));
+  return array_of(z);
 }
 
 wpg::Rng rng_from_state(const std::string& state) {
@@ -627,7 +664,7 @@ void bind_sampling(py::module_& m) {
           "max_step_norm"_a = std::numeric_limits<double>::infinity(), "fixed_norm"_a = 0.0,
           "lower_bound"_a = py::none(), "upper_bound"_a = py::none())
       .def(
-          "ask", [](AnyWeightPerturbation& o, wpg::Rng& rng) { return VectorXd(o.ask(rng)); },
+          "ask", [](AnyWeightPerturbation& o, wpg::Rng& rng) { return array_of(o.ask(rng)); },
           "rng"_a,
           "The candidate to evaluate next (a new array): w + z, or w for an evaluated "
           "baseline's centre.")
@@ -636,12 +673,12 @@ void bind_sampling(py::module_& m) {
       .def("try_tell", &AnyWeightPerturbation::try_tell, "value"_a,
            "tell() as an outcome: False, nothing changed, for an unusable value.")
       .def("discard", &AnyWeightPerturbation::discard, "Drops the pending candidate.")
-      .def_property_readonly("parameters",
-                             [](const AnyWeightPerturbation& o) { return o.parameters(); })
-      .def_property_readonly("perturbation",
-                             [](const AnyWeightPerturbation& o) { return o.perturbation(); })
+      .def_property_readonly(
+          "parameters", [](const AnyWeightPerturbation& o) { return array_of(o.parameters()); })
+      .def_property_readonly(
+          "perturbation", [](const AnyWeightPerturbation& o) { return array_of(o.perturbation()); })
       .def_property_readonly("last_step",
-                             [](const AnyWeightPerturbation& o) { return o.last_step(); })
+                             [](const AnyWeightPerturbation& o) { return array_of(o.last_step()); })
       .def_property_readonly("last_baseline", &AnyWeightPerturbation::last_baseline)
       .def_property_readonly("pending", &AnyWeightPerturbation::pending,
                              "'none', 'center' or 'perturbed'.")
@@ -1224,9 +1261,9 @@ void bind_snr(py::module_& snr) {
       "batches"_a = 64, "threads"_a = 1, "noise_std"_a = 0.0, "baseline"_a = py::none(),
       "gradient"_a = py::none(), "fd_step"_a = 1e-5, "interval_z"_a = 1.96,
       "The Monte-Carlo SNR of the update at w0 (paper eqs. (5), (6), (13)). `cost` is a "
-      "snr.QuadraticCost (C++, `threads` honoured) or a Python callable that takes every point as "
-      "one (M, N) array and returns M values (called once, on the result of one thread: the "
-      "result is the same for any `threads`).");
+      "snr.QuadraticCost (C++, `threads` honoured) or a Python callable that takes points as one "
+      "(M, N) array, M up to 8192, and returns their M values (on one thread; the result is the "
+      "same for any `threads`).");
 }
 
 }  // namespace

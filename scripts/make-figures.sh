@@ -45,4 +45,11 @@ build/release/examples/wpg-learn --quiet --overwrite --log "$out/readme_learning
 "$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
   --csv "$out/readme_learning_waveforms.csv"
 $py benchmarks/plot_learning.py "$out"
+
+# Paper Fig. 4 again, from Python (examples/python/fig4_curves.py, docs/python.md): the package's
+# closed forms and snr.monte_carlo with a batched numpy cost; about 3 s of CPU.
+echo "make-figures: Fig. 4 from Python" >&2
+cmake --preset release -DWPG_BUILD_PYTHON=ON >/dev/null
+cmake --build --preset release --target _wpg
+PYTHONPATH=build/release/python $py examples/python/fig4_curves.py "$out/python_fig4.png"
 echo "figures regenerated in $out/"

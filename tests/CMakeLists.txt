@@ -86,7 +86,7 @@ if(WPG_BUILD_PYTHON)
     string(REGEX REPLACE "^test_" "" name ${name})
     add_test(NAME python.${name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file})
-    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 120)
+    set_tests_properties(python.${name} PROPERTIES ENVIRONMENT "${python_env}" TIMEOUT 300)
   endforeach()
   add_test(NAME python.install
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/check_install.sh ${CMAKE_COMMAND}

@@ -129,3 +129,16 @@ def test_a_rig_without_the_methods_is_refused():
         rig = WrappedPlate()
         rig.run = lambda *args: 42
         default_learner(rig, trials=2).run()
+
+
+def test_a_callbacks_exception_stops_the_rig_and_propagates():
+    rig = WrappedPlate()
+    learner = default_learner(rig, trials=10)
+
+    def callback(result):
+        if result.trial == 3:
+            raise ValueError("enough")
+
+    with pytest.raises(ValueError, match="enough"):
+        learner.run(callback)
+    assert rig.stops == 1 and learner.trials_done == 3

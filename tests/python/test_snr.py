@@ -48,7 +48,8 @@ def test_batched_python_cost_gives_the_cpp_result():
         return cost(w)
 
     python = snr.monte_carlo(sampler, batched, np.zeros(5), threads=2, **kwargs)
-    assert calls == [(20000 + 2 * 5 + 1, 5)]  # one call: the gradient, J(w0), the samples
+    # The gradient's 10 points, J(w0), then the samples, 8192 rows at a time.
+    assert calls == [(8192, 5), (8192, 5), (20000 + 2 * 5 + 1 - 2 * 8192, 5)]
     assert python.snr.value == cpp.snr.value and python.power.parallel == cpp.power.parallel
     numpy = snr.monte_carlo(sampler, lambda w: 1.0 + w @ g + 0.25 * np.sum(w * w, axis=1),
                             np.zeros(5), **kwargs)
