@@ -67,7 +67,7 @@ class WrappedPlate:
         return self.plate.stop()
 
 
-def trial_us(make_rig, trials=400):
+def trial_us(make_rig, trials=1000):
     """One Learner trial with log and checkpoint, not durable, as BM_LearnerTrialOnMockPlate."""
 
     def run():
