@@ -62,4 +62,11 @@ bash benchmarks/fig5_long.sh build/release "$out"
 step "extra: the best stroke of each parameterisation"
 "$bin/stroke_optimum" --out "$out/stroke_optimum.csv"
 $py benchmarks/plot_stroke_optimum.py "$out/stroke_optimum.csv" "$out/stroke_optimum.png"
+
+# Paper Fig. 4 again, from Python (examples/python/fig4_curves.py, docs/python.md): the package's
+# closed forms and snr.monte_carlo with a batched numpy cost; about 3 s of CPU.
+step "Fig. 4 again, from Python"
+cmake --preset release -DWPG_BUILD_PYTHON=ON >/dev/null
+cmake --build --preset release --target _wpg
+PYTHONPATH=build/release/python $py examples/python/fig4_curves.py "$out/python_fig4.png"
 echo "figures regenerated in $out/"

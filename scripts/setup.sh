@@ -9,6 +9,7 @@ packages=(
   gnuplot-nox python3-numpy python3-scipy python3-matplotlib
   hyperfine bc
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+  pybind11-dev python3-dev python3-pytest
 )
 
 missing=()
