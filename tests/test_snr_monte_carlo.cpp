@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -234,6 +235,192 @@ TEST(SnrMonteCarlo, ExceptionsFromTheCostReachTheCaller) {
   EXPECT_THROW(
       wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), failing, wpg::Vector<2>::Zero(), params),
       std::runtime_error);
+}
+
+namespace test_snr_monte_carlo {
+
+// The quartic of docs/snr.md, J(w) = |w|^2 + |w|^4 / 4, with w0 = e_1 (|grad J| = 3,
+// J(w0) = 5/4): non-quadratic, so no mode reaches zero variance (on a quadratic the shell's
+// exact-noise control-variate estimate is exact).
+struct Quartic {
+  double operator()(const wpg::Vector<5>& w) const {
+    const double w2 = w.squaredNorm();
+    return w2 + 0.25 * w2 * w2;
+  }
+};
+// tests/reference/snr_quartic_reference.py: eq. (5) by exact Gauss quadrature at noise variance
+// 0.3 and RMS magnitude 0.8.
+constexpr double kQuarticShellSnr = 0.5031080694012632;
+constexpr double kQuarticGaussianSnr = 0.46547999764306036;
+constexpr double kQuarticNoiseVar = 0.3;
+constexpr double kQuarticMagnitude = 0.8;
+
+wpg::Vector<5> unit_point() {
+  wpg::Vector<5> w0 = wpg::Vector<5>::Zero();
+  w0(0) = 1.0;
+  return w0;
+}
+
+// Coverage: over 200 seeds, the share of 95 % intervals that contain the truth, for every
+// variance-reduction mode. 200 Bernoulli(0.95) draws have a standard deviation of 1.5 %; the bar
+// 93 ... 97 % is the issue's.
+struct Mode {
+  const char* name;
+  bool exact_noise;
+  bool control_variates;
+};
+constexpr Mode kModes[] = {{"plain", false, false},
+                           {"exact noise", true, false},
+                           {"control variates", false, true},
+                           {"exact noise + control variates", true, true}};
+constexpr int kCoverageSeeds = 200;
+
+template <class Sampler>
+double coverage(const Sampler& sampler, const Mode& mode, double truth) {
+  const wpg::Vector<5> w0 = unit_point();
+  int covered = 0;
+  for (int seed = 0; seed < kCoverageSeeds; ++seed) {
+    MonteCarloParams<5> params{.samples = 12800,
+                               .seed = 1000 + static_cast<std::uint64_t>(seed),
+                               .batches = 64,
+                               .noise_std = std::sqrt(kQuarticNoiseVar),
+                               .exact_noise = mode.exact_noise,
+                               .control_variates = mode.control_variates};
+    params.gradient = 3.0 * w0;
+    const auto r = wpg::snr::monte_carlo(sampler, Quartic{}, w0, params);
+    covered += (r.snr.low <= truth && truth <= r.snr.high) ? 1 : 0;
+  }
+  return static_cast<double>(covered) / kCoverageSeeds;
+}
+
+}  // namespace test_snr_monte_carlo
+
+using test_snr_monte_carlo::kCoverageSeeds;
+using test_snr_monte_carlo::kModes;
+using test_snr_monte_carlo::kQuarticMagnitude;
+using test_snr_monte_carlo::kQuarticNoiseVar;
+using test_snr_monte_carlo::Mode;
+using test_snr_monte_carlo::Quartic;
+using test_snr_monte_carlo::unit_point;
+
+TEST(SnrMonteCarlo, IntervalsCoverTheTruthInEveryMode) {
+  const double m = kQuarticMagnitude;
+  for (const Mode& mode : kModes) {
+    const double shell = test_snr_monte_carlo::coverage(wpg::ShellSampler<5>(m), mode,
+                                                        test_snr_monte_carlo::kQuarticShellSnr);
+    EXPECT_GE(shell, 0.93) << "shell, " << mode.name;
+    EXPECT_LE(shell, 0.97) << "shell, " << mode.name;
+    const double gauss =
+        test_snr_monte_carlo::coverage(wpg::GaussianSampler<5>(m / std::sqrt(5.0)), mode,
+                                       test_snr_monte_carlo::kQuarticGaussianSnr);
+    EXPECT_GE(gauss, 0.93) << "gaussian, " << mode.name;
+    EXPECT_LE(gauss, 0.97) << "gaussian, " << mode.name;
+  }
+}
+
+// The sweep (common random numbers over magnitude x noise): every cell is calibrated on its
+// own; over 200 seeds the share of covering intervals, pooled over the 3 x 2 cells, is 93-97 %.
+// The Gaussian on the Fig. 4 bowl (N = 5), against the closed forms.
+TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
+  const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
+  const wpg::Vector<5> w0 = unit_point();
+  const std::vector<double> magnitudes{0.3, 0.8, 1.5};
+  const double rms_to_sigma = 1.0 / std::sqrt(5.0);
+  const std::vector<double> noise_vars{0.0, 0.5};
+  for (const Mode& mode : kModes) {
+    int covered = 0;
+    int total = 0;
+    for (int seed = 0; seed < kCoverageSeeds; ++seed) {
+      MonteCarloParams<5> params{.samples = 6400,
+                                 .seed = 5000 + static_cast<std::uint64_t>(seed),
+                                 .batches = 64,
+                                 .exact_noise = mode.exact_noise,
+                                 .control_variates = mode.control_variates};
+      params.gradient = 2.0 * w0;
+      const auto r = wpg::snr::monte_carlo_sweep(wpg::GaussianSampler<5>(rms_to_sigma), bowl, w0,
+                                                 magnitudes, {0.0, std::sqrt(0.5)}, params);
+      for (std::size_t k = 0; k < magnitudes.size(); ++k) {
+        for (std::size_t j = 0; j < noise_vars.size(); ++j) {
+          const QuadraticModel model{
+              .dim = 5, .gradient_norm = 2.0, .curvature = 2.0, .noise_variance = noise_vars[j]};
+          const double truth =
+              wpg::snr::snr(wpg::snr::gaussian_update_power(model, magnitudes[k] * rms_to_sigma));
+          const auto& e = r.at(k, j).snr;
+          covered += (e.low <= truth && truth <= e.high) ? 1 : 0;
+          ++total;
+        }
+      }
+    }
+    const double share = static_cast<double>(covered) / total;
+    EXPECT_GE(share, 0.93) << mode.name;
+    EXPECT_LE(share, 0.97) << mode.name;
+  }
+}
+
+// A quartic cost, where no mode can reach zero variance: every mode estimates the same SNR, and
+// exact noise and control variates each shrink the standard error (the 1.4x in variance
+// from the noise, 2-3.4x from the controls; here with a margin).
+TEST(SnrMonteCarlo, VarianceReductionShrinksTheIntervalOnAQuartic) {
+  const wpg::Vector<5> w0 = unit_point();
+  double plain_se = 0.0;
+  double plain_value = 0.0;
+  for (const Mode& mode : kModes) {
+    MonteCarloParams<5> params{.samples = 200000,
+                               .seed = 21,
+                               .batches = 32,
+                               .threads = 2,
+                               .noise_std = std::sqrt(0.3),
+                               .exact_noise = mode.exact_noise,
+                               .control_variates = mode.control_variates};
+    params.gradient = 3.0 * w0;
+    const auto r = wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.8), Quartic{}, w0, params);
+    if (!mode.exact_noise && !mode.control_variates) {
+      plain_se = r.snr.standard_error;
+      plain_value = r.snr.value;
+      continue;
+    }
+    EXPECT_NEAR(r.snr.value, plain_value, 4.0 * plain_se) << mode.name;
+    EXPECT_LT(r.snr.standard_error, 0.9 * plain_se) << mode.name;
+  }
+}
+
+TEST(SnrMonteCarlo, VarianceReductionIsReproducibleForAnyThreadCount) {
+  const Bowl<5> bowl{wpg::Vector<5>::Constant(-0.3), 2.0};
+  MonteCarloParams<5> params{.samples = 20000,
+                             .seed = 11,
+                             .batches = 16,
+                             .threads = 1,
+                             .exact_noise = true,
+                             .control_variates = true};
+  const wpg::GaussianSampler<5> gauss(0.3);
+  const auto one = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
+                                               {0.0, 0.5}, params);
+  params.threads = 3;
+  const auto three = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
+                                                 {0.0, 0.5}, params);
+  for (std::size_t c = 0; c < one.cells.size(); ++c) {
+    EXPECT_EQ(one.cells[c].snr.value, three.cells[c].snr.value);
+    EXPECT_EQ(one.cells[c].snr.standard_error, three.cells[c].snr.standard_error);
+  }
+}
+
+TEST(SnrMonteCarlo, SweepRejectsBadGrids) {
+  const Bowl<2> bowl{wpg::Vector<2>::Zero(), 2.0};
+  const wpg::ShellSampler<2> unit(1.0);
+  const wpg::Vector<2> w0 = wpg::Vector<2>::Ones();
+  expect_invalid_argument([&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {}, {0.0}); },
+                          "scales must be at least one");
+  expect_invalid_argument(
+      [&] {
+        wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0, -2.0}, {0.0});
+      },
+      "scale must be finite and > 0 (got -2)");
+  expect_invalid_argument([&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {-0.1}); },
+                          "noise std");
+  MonteCarloParams<2> params{.noise_std = 0.5};
+  expect_invalid_argument(
+      [&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {0.0}, params); },
+      "noise_std must be 0 in a sweep");
 }
 
 }  // namespace

@@ -11,15 +11,21 @@
 #include <exception>
 #include <mutex>
 #include <optional>
+#include <span>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
 
+#include <Eigen/Cholesky>
+
 #include <wpg/core/error.hpp>
 #include <wpg/core/random.hpp>
 #include <wpg/core/types.hpp>
+#include <wpg/sampling/antithetic.hpp>
+#include <wpg/sampling/gaussian_sampler.hpp>
 #include <wpg/sampling/sampler.hpp>
+#include <wpg/sampling/shell_sampler.hpp>
 #include <wpg/snr/analytic.hpp>
 
 namespace wpg::snr {
@@ -47,6 +53,14 @@ struct MonteCarloParams {
   double fd_step = 1e-5;
   /// Half-width of the reported intervals in standard errors: 1.96 is about 95 %.
   double interval_z = 1.96;
+  /// Integrates the synthetic noise v exactly instead of drawing it: E_v[(c + v)^2] = c^2 +
+  /// sigma_v^2 and E_v[c + v] = c (docs/snr.md, "Variance reduction"). Unbiased, one normal fewer
+  /// per sample, and never more variance.
+  bool exact_noise = false;
+  /// Control variates from the sampler's known moments: odd and even powers of z_par and |z|^2
+  /// up to degree 4, fitted by least squares per estimate (docs/snr.md). Needs an isotropic
+  /// sampler whose moments wpg knows: GaussianSampler, ShellSampler, Antithetic of either.
+  bool control_variates = false;
 
   /// Throws InvalidArgument naming the first bad field. `dim` is the sampler's dimension.
   void validate(Index dim) const {
@@ -86,6 +100,32 @@ struct Estimate {
   double high = 0.0;
 };
 
+/// E|z|^2 and kappa = E|z|^4 / (E|z|^2)^2 of an isotropic sampler, the moments the control
+/// variates of monte_carlo() need. kappa = 1 means |z| is constant (the shell).
+struct IsotropicMoments {
+  double mean_sq_norm = 1.0;
+  double kappa = 1.0;
+};
+
+/// z ~ N(0, sigma^2 I): E|z|^2 = N sigma^2, kappa = (N + 2) / N.
+template <int N>
+IsotropicMoments isotropic_moments(const GaussianSampler<N>& s) {
+  const auto n = static_cast<double>(s.dim());
+  return {.mean_sq_norm = n * s.sigma() * s.sigma(), .kappa = (n + 2.0) / n};
+}
+
+/// z = r u: E|z|^2 = r^2, kappa = 1.
+template <int N>
+IsotropicMoments isotropic_moments(const ShellSampler<N>& s) {
+  return {.mean_sq_norm = s.radius() * s.radius(), .kappa = 1.0};
+}
+
+/// Mirroring keeps the marginal law of every draw.
+template <Sampler S>
+IsotropicMoments isotropic_moments(const Antithetic<S>& s) {
+  return isotropic_moments(s.inner());
+}
+
 /// What monte_carlo() measured.
 struct MonteCarloResult {
   /// The SNR of paper eq. (5).
@@ -98,48 +138,171 @@ struct MonteCarloResult {
   std::uint64_t samples = 0;
 };
 
+/// What monte_carlo_sweep() measured: one MonteCarloResult per (scale, noise level), all from
+/// the same draws (common random numbers).
+struct SweepResult {
+  std::vector<double> scales;
+  std::vector<double> noise_stds;
+  /// cells[k * noise_stds.size() + j] is scale k, noise level j.
+  std::vector<MonteCarloResult> cells;
+
+  /// The result at scale index `k` and noise index `j`.
+  const MonteCarloResult& at(std::size_t k, std::size_t j) const {
+    return cells.at(k * noise_stds.size() + j);
+  }
+};
+
 }  // namespace wpg::snr
 
 namespace wpg::detail {
 
-/// Sums over one batch; `mean_sum` is the sum of the update vectors (J + v - b) z.
-template <int N>
-struct SnrBatch {
-  double parallel = 0.0;
-  double perpendicular = 0.0;
-  Vector<N> mean_sum;
-  std::uint64_t count = 0;
+/// At most 8 control variates (docs/snr.md): fixed-capacity Eigen types, no heap per sample.
+inline constexpr int kMaxControls = 8;
+using ControlVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxControls, 1>;
+using ControlMatrix =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxControls, kMaxControls>;
+
+/// The centred control variates of one draw z, written into `h` (size 4 for a constant |z|,
+/// else 8). With a = z.u / sqrt(E a^2), R = |z|^2 / E|z|^2 and E a^4 = 3 N kappa / (N + 2):
+/// a, a^3, a^2 - 1, a^4 - E a^4, and when |z| varies also a R, R - 1, R^2 - kappa,
+/// a^2 R - kappa; every one has mean zero for an isotropic z.
+struct Controls {
+  double along_scale = 1.0;   // 1 / sqrt(E z_par^2)
+  double radial_scale = 1.0;  // 1 / E|z|^2
+  double kappa = 1.0;
+  double a4_mean = 3.0;
+  bool radial = false;
+
+  Controls(const snr::IsotropicMoments& m, Index dim)
+      : along_scale(std::sqrt(static_cast<double>(dim) / m.mean_sq_norm)),
+        radial_scale(1.0 / m.mean_sq_norm),
+        kappa(m.kappa),
+        a4_mean(3.0 * static_cast<double>(dim) * m.kappa / (static_cast<double>(dim) + 2.0)),
+        radial(m.kappa != 1.0) {}
+
+  Index size() const { return radial ? 8 : 4; }
+
+  void operator()(double along, double sq_norm, ControlVector& h) const {
+    const double a = along * along_scale;
+    const double a2 = a * a;
+    h(0) = a;
+    h(1) = a2 * a;
+    h(2) = a2 - 1.0;
+    h(3) = a2 * a2 - a4_mean;
+    if (radial) {
+      const double r = sq_norm * radial_scale;
+      h(4) = a * r;
+      h(5) = r - 1.0;
+      h(6) = r * r - kappa;
+      h(7) = a2 * r - kappa;
+    }
+  }
 };
 
-/// The two SNRs from pooled sums.
-inline std::pair<double, double> snr_pair(double parallel, double perpendicular,
-                                          double mean_norm_sq_sum, double count) {
-  const snr::UpdatePower p{.parallel = parallel / count,
-                           .perpendicular = perpendicular / count,
-                           .mean_norm_sq = mean_norm_sq_sum / (count * count)};
-  return {snr::snr(p), snr::snr_about_mean(p)};
+/// Sums over one batch (or over a set of batches) of monte_carlo_sweep(). For every scale k the
+/// scalar targets t (column k of `targets`; c = J(w0 + z) - b, a = z_par, p = |z|^2 - a^2) are
+/// c^2 a^2, a^2, c^2 p, p with exact noise, and c^2 a^2, c v a^2, v^2 a^2, c^2 p, c v p, v^2 p
+/// with drawn noise v; the vector targets (columns of `update`) are c z, and v z when drawn. The
+/// controls h are shared by every scale (they depend on the unscaled draw only).
+struct SweepSums {
+  double count = 0.0;
+  Eigen::MatrixXd targets;         // T x scales
+  Eigen::MatrixXd update;          // dim x (V * scales)
+  ControlVector controls;          // sum h
+  ControlMatrix control_products;  // sum h h^T
+  Eigen::MatrixXd cross;           // sum h t^T: controls x (T * scales)
+
+  SweepSums(Index targets_per_scale, Index vectors_per_scale, Index dim, Index scales,
+            Index control_count)
+      : targets(Eigen::MatrixXd::Zero(targets_per_scale, scales)),
+        update(Eigen::MatrixXd::Zero(dim, vectors_per_scale * scales)),
+        controls(ControlVector::Zero(control_count)),
+        control_products(ControlMatrix::Zero(control_count, control_count)),
+        cross(Eigen::MatrixXd::Zero(control_count, targets_per_scale * scales)) {}
+
+  SweepSums& operator+=(const SweepSums& o) {
+    count += o.count;
+    targets += o.targets;
+    update += o.update;
+    controls += o.controls;
+    control_products += o.control_products;
+    cross += o.cross;
+    return *this;
+  }
+  SweepSums operator-(const SweepSums& o) const {
+    SweepSums d = *this;
+    d.count -= o.count;
+    d.targets -= o.targets;
+    d.update -= o.update;
+    d.controls -= o.controls;
+    d.control_products -= o.control_products;
+    d.cross -= o.cross;
+    return d;
+  }
+};
+
+/// The update powers of every (scale, noise) cell from pooled sums: the target means, corrected
+/// by the least-squares control-variate fit when there are controls (refitted on whatever sums it
+/// is given, so the jackknife sees the fit's own variability), combined per noise level.
+inline std::vector<snr::UpdatePower> sweep_powers(const SweepSums& s,
+                                                  std::span<const double> noise_stds,
+                                                  bool exact_noise) {
+  const Index per_scale = s.targets.rows();
+  const Index scales = s.targets.cols();
+  const Index vectors = exact_noise ? 1 : 2;
+  Eigen::MatrixXd mean = s.targets / s.count;
+  if (s.controls.size() > 0) {
+    const ControlVector h = s.controls / s.count;
+    const ControlMatrix cov = s.control_products / s.count - h * h.transpose();
+    const Eigen::Map<const Eigen::VectorXd> flat(mean.data(), mean.size());
+    const Eigen::MatrixXd cross = s.cross / s.count - h * flat.transpose();
+    const Eigen::MatrixXd beta = cov.ldlt().solve(cross);  // controls x (T * scales)
+    const Eigen::VectorXd corrected = flat - beta.transpose() * h;
+    mean = Eigen::Map<const Eigen::MatrixXd>(corrected.data(), per_scale, scales);
+  }
+  std::vector<snr::UpdatePower> out;
+  out.reserve(static_cast<std::size_t>(scales) * noise_stds.size());
+  for (Index k = 0; k < scales; ++k) {
+    const auto t = mean.col(k);
+    for (const double sd : noise_stds) {
+      const double var = sd * sd;
+      const bool exact = exact_noise;
+      const double parallel = exact ? t(0) + var * t(1) : t(0) + 2.0 * sd * t(1) + var * t(2);
+      const double perpendicular = exact ? t(2) + var * t(3) : t(3) + 2.0 * sd * t(4) + var * t(5);
+      Eigen::VectorXd m = s.update.col(k * vectors);
+      if (!exact)
+        m += sd * s.update.col(k * vectors + 1);
+      out.push_back({.parallel = parallel,
+                     .perpendicular = perpendicular,
+                     .mean_norm_sq = m.squaredNorm() / (s.count * s.count)});
+    }
+  }
+  return out;
 }
 
 }  // namespace wpg::detail
 
 namespace wpg::snr {
 
-/// Estimates the SNR of the update dw = -eta (J(w0 + z) + v - b) z at w0 (paper eqs. (5), (6),
-/// (13)) from `params.samples` draws of `sampler`, v ~ N(0, noise_std^2).
+/// Estimates the SNR of paper eq. (5) on a whole grid in one pass: the sampler's draws z scaled
+/// by every `scales[k]` (z -> s_k z: the radius of a unit shell, the RMS magnitude of a Gaussian
+/// of RMS 1) and every noise level `noise_stds[j]`, all from the same draws and, with drawn
+/// noise, the same v (common random numbers). Each cell is as calibrated as a separate
+/// monte_carlo() run, but the errors of neighbouring cells are correlated (docs/snr.md).
 ///
-/// The power along and across the true gradient are sample means, so eta cancels. The interval
-/// is by batch means: the jackknife over the `batches` batch sums, which is valid for samplers
-/// that correlate consecutive draws (Antithetic) as long as a batch is much longer than that
-/// correlation. Every batch starts from a copy of `sampler` and of `cost` and from its own RNG
-/// stream, so the result is bit-identical for any number of threads. `cost` is called as
-/// `cost(w)` with a `const Vector<S::Dim>&`, concurrently on copies when threads > 1. Nothing is
-/// allocated per sample.
+/// The update of a cell is dw = -(J(w0 + s_k z) + sigma_j v - b) s_k z. The cost is evaluated
+/// once per draw and scale; the noise levels cost nothing more. `params.noise_std` must be 0
+/// (the levels are `noise_stds`); everything else is as for monte_carlo(): the batch-means
+/// jackknife interval (which refits the control variates on every leave-one-batch-out set),
+/// `exact_noise`, `control_variates`, threads, bit-identical for any thread count.
 ///
-/// Throws InvalidArgument for a sampler of dimension < 2, a w0 of the wrong size or not finite,
-/// bad params, and a gradient (given or finite-difference) that is not finite or is zero.
+/// Throws InvalidArgument as monte_carlo() does, for an empty, non-finite or non-positive
+/// scale, an empty or negative noise list, and control variates for a sampler without known
+/// moments (no `isotropic_moments()` overload).
 template <Sampler S, CostFunction<S::Dim> Cost>
-MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S::Dim>& w0,
-                             const MonteCarloParams<S::Dim>& params = {}) {
+SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S::Dim>& w0,
+                              std::vector<double> scales, std::vector<double> noise_stds,
+                              const MonteCarloParams<S::Dim>& params = {}) {
   static_assert(std::copy_constructible<S>, "monte_carlo copies the sampler for every batch");
   constexpr int Dim = S::Dim;
   constexpr const char* kWho = "snr::monte_carlo";
@@ -151,6 +314,28 @@ MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S:
     detail::fail(kWho, "w0 size", "the sampler's dimension " + std::to_string(dim), w0.size());
   detail::require_all_finite(kWho, "w0", w0);
   params.validate(dim);
+  if (params.noise_std != 0.0)
+    detail::fail(kWho, "params.noise_std", "0 in a sweep (give the levels as noise_stds)",
+                 params.noise_std);
+  if (scales.empty())
+    detail::fail(kWho, "scales", "at least one", 0);
+  for (const double s : scales)
+    detail::require_positive(kWho, "scale", s);
+  if (noise_stds.empty())
+    detail::fail(kWho, "noise_stds", "at least one", 0);
+  for (const double sd : noise_stds)
+    detail::require_non_negative(kWho, "noise std", sd);
+  std::optional<detail::Controls> controls;
+  if (params.control_variates) {
+    if constexpr (requires { isotropic_moments(sampler); }) {
+      controls.emplace(isotropic_moments(sampler), dim);
+    } else {
+      throw InvalidArgument(
+          "snr::monte_carlo: control_variates needs the sampler's moments (an "
+          "isotropic_moments() overload: GaussianSampler, ShellSampler, Antithetic of either); "
+          "set control_variates = false for this sampler");
+    }
+  }
 
   Cost center_cost = cost;
   Vector<Dim> gradient;
@@ -179,8 +364,18 @@ MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S:
   const double baseline = params.baseline ? *params.baseline : static_cast<double>(center_cost(w0));
   detail::require_finite(kWho, "baseline J(w0)", baseline);
 
+  const bool exact_noise = params.exact_noise;
+  const bool draw_noise = !exact_noise && std::any_of(noise_stds.begin(), noise_stds.end(),
+                                                      [](double sd) { return sd > 0.0; });
+  const Index per_scale = exact_noise ? 4 : 6;
+  const Index vectors = exact_noise ? 1 : 2;
+  const auto scale_count = static_cast<Index>(scales.size());
+  const Index control_count = controls ? controls->size() : 0;
+  const detail::SweepSums zero(per_scale, vectors, dim, scale_count, control_count);
+
   const auto batch_count = static_cast<std::size_t>(params.batches);
-  std::vector<detail::SnrBatch<Dim>> batches(batch_count);
+  std::vector<detail::SweepSums> batches(batch_count, zero);
+  std::vector<std::uint64_t> counts(batch_count);
   std::vector<Rng> streams;
   streams.reserve(batch_count);
   Rng stream(params.seed);
@@ -188,42 +383,59 @@ MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S:
     streams.push_back(stream);
     stream.jump();
     const std::uint64_t base = params.samples / batch_count;
-    batches[k].count = base + (k < params.samples % batch_count ? 1 : 0);
-    batches[k].mean_sum = Vector<Dim>::Zero(dim);
+    counts[k] = base + (k < params.samples % batch_count ? 1 : 0);
   }
 
-  const double noise_std = params.noise_std;
-  // One batch. Everything the loop touches is a local of this frame (copies of w0 and the
-  // direction, a local sum) so the compiler can keep it in registers: the batch record is
+  // One batch. Everything the loop touches is a local of this frame (copies of w0, the direction
+  // and the scales, local sums) so the compiler can keep it in registers: the batch record is
   // written once at the end.
-  auto run_batch = [&](std::size_t k) {
+  auto run_batch = [&](std::size_t b) {
     S s = sampler;
     Cost c = cost;
-    Rng rng = streams[k];
+    Rng rng = streams[b];
     const detail::NormalZiggurat& normal = detail::normal_ziggurat();
     const Vector<Dim> center = w0;
     const Vector<Dim> along_unit = direction;
+    const std::vector<double> scale = scales;
+    detail::SweepSums sums = zero;
     Vector<Dim> z(dim);
     Vector<Dim> w(dim);
-    Vector<Dim> mean_sum = Vector<Dim>::Zero(dim);
-    double parallel = 0.0;
-    double perpendicular = 0.0;
-    const std::uint64_t count = batches[k].count;
+    detail::ControlVector h(control_count);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t(per_scale);
+    const std::uint64_t count = counts[b];
     for (std::uint64_t i = 0; i < count; ++i) {
       s.draw(rng, z);
-      w.noalias() = center + z;
-      double y = static_cast<double>(c(std::as_const(w))) - baseline;
-      if (noise_std > 0.0)
-        y += noise_std * detail::standard_normal(rng, normal);
-      const double along = along_unit.dot(z);
-      const double y2 = y * y;
-      parallel += y2 * along * along;
-      perpendicular += y2 * (z.squaredNorm() - along * along);
-      mean_sum.noalias() += y * z;
+      const double v = draw_noise ? detail::standard_normal(rng, normal) : 0.0;
+      const double along1 = along_unit.dot(z);
+      const double norm1 = z.squaredNorm();
+      const double across1 = norm1 - along1 * along1;
+      if (controls) {
+        (*controls)(along1, norm1, h);
+        sums.controls += h;
+        sums.control_products.noalias() += h * h.transpose();
+      }
+      for (Index k = 0; k < scale_count; ++k) {
+        const double sk = scale[static_cast<std::size_t>(k)];
+        w.noalias() = center + sk * z;
+        const double y = static_cast<double>(c(std::as_const(w))) - baseline;
+        const double a2 = sk * sk * along1 * along1;
+        const double p = sk * sk * across1;
+        const double y2 = y * y;
+        if (exact_noise) {
+          t << y2 * a2, a2, y2 * p, p;
+          sums.update.col(k).noalias() += (y * sk) * z;
+        } else {
+          t << y2 * a2, y * v * a2, v * v * a2, y2 * p, y * v * p, v * v * p;
+          sums.update.col(2 * k).noalias() += (y * sk) * z;
+          sums.update.col(2 * k + 1).noalias() += (v * sk) * z;
+        }
+        sums.targets.col(k) += t;
+        if (controls)
+          sums.cross.middleCols(k * per_scale, per_scale).noalias() += h * t.transpose();
+      }
     }
-    batches[k].parallel = parallel;
-    batches[k].perpendicular = perpendicular;
-    batches[k].mean_sum = mean_sum;
+    sums.count = static_cast<double>(count);
+    batches[b] = std::move(sums);
   };
 
   std::atomic<std::size_t> next{0};
@@ -254,35 +466,26 @@ MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S:
     std::rethrow_exception(error);
 
   // Pool in batch order (deterministic), then the jackknife over leave-one-batch-out estimates.
-  double parallel = 0.0;
-  double perpendicular = 0.0;
-  Vector<Dim> mean_sum = Vector<Dim>::Zero(dim);
-  double count = 0.0;
-  for (const auto& b : batches) {
-    parallel += b.parallel;
-    perpendicular += b.perpendicular;
-    mean_sum += b.mean_sum;
-    count += static_cast<double>(b.count);
+  detail::SweepSums total = zero;
+  for (const auto& b : batches)
+    total += b;
+  const std::vector<UpdatePower> powers = detail::sweep_powers(total, noise_stds, exact_noise);
+  const std::size_t cell_count = powers.size();
+  std::vector<double> mean_snr(cell_count, 0.0);
+  std::vector<double> mean_about(cell_count, 0.0);
+  std::vector<std::vector<std::pair<double, double>>> leave_out(batch_count);
+  const double batches_d = static_cast<double>(batch_count);
+  for (std::size_t b = 0; b < batch_count; ++b) {
+    const std::vector<UpdatePower> p =
+        detail::sweep_powers(total - batches[b], noise_stds, exact_noise);
+    leave_out[b].resize(cell_count);
+    for (std::size_t c = 0; c < cell_count; ++c) {
+      leave_out[b][c] = {snr::snr(p[c]), snr_about_mean(p[c])};
+      mean_snr[c] += leave_out[b][c].first / batches_d;
+      mean_about[c] += leave_out[b][c].second / batches_d;
+    }
   }
-  const auto [snr_value, about_mean_value] =
-      detail::snr_pair(parallel, perpendicular, mean_sum.squaredNorm(), count);
-  std::vector<std::pair<double, double>> leave_out(batch_count);
-  std::pair<double, double> leave_out_mean{0.0, 0.0};
-  for (std::size_t k = 0; k < batch_count; ++k) {
-    const auto& b = batches[k];
-    leave_out[k] = detail::snr_pair(parallel - b.parallel, perpendicular - b.perpendicular,
-                                    (mean_sum - b.mean_sum).squaredNorm(),
-                                    count - static_cast<double>(b.count));
-    leave_out_mean.first += leave_out[k].first / static_cast<double>(batch_count);
-    leave_out_mean.second += leave_out[k].second / static_cast<double>(batch_count);
-  }
-  double var_snr = 0.0;
-  double var_about_mean = 0.0;
-  for (const auto& [a, m] : leave_out) {
-    var_snr += (a - leave_out_mean.first) * (a - leave_out_mean.first);
-    var_about_mean += (m - leave_out_mean.second) * (m - leave_out_mean.second);
-  }
-  const double jack = static_cast<double>(batch_count - 1) / static_cast<double>(batch_count);
+  const double jack = (batches_d - 1.0) / batches_d;
   auto estimate = [&](double value, double variance) {
     const double se = std::sqrt(jack * variance);
     return Estimate{.value = value,
@@ -290,12 +493,46 @@ MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S:
                     .low = value - params.interval_z * se,
                     .high = value + params.interval_z * se};
   };
-  return {.snr = estimate(snr_value, var_snr),
-          .snr_about_mean = estimate(about_mean_value, var_about_mean),
-          .power = {.parallel = parallel / count,
-                    .perpendicular = perpendicular / count,
-                    .mean_norm_sq = mean_sum.squaredNorm() / (count * count)},
-          .samples = params.samples};
+  SweepResult result{.scales = std::move(scales), .noise_stds = std::move(noise_stds), .cells = {}};
+  result.cells.reserve(cell_count);
+  for (std::size_t c = 0; c < cell_count; ++c) {
+    double var_snr = 0.0;
+    double var_about = 0.0;
+    for (std::size_t b = 0; b < batch_count; ++b) {
+      var_snr += (leave_out[b][c].first - mean_snr[c]) * (leave_out[b][c].first - mean_snr[c]);
+      var_about +=
+          (leave_out[b][c].second - mean_about[c]) * (leave_out[b][c].second - mean_about[c]);
+    }
+    result.cells.push_back({.snr = estimate(snr::snr(powers[c]), var_snr),
+                            .snr_about_mean = estimate(snr_about_mean(powers[c]), var_about),
+                            .power = powers[c],
+                            .samples = params.samples});
+  }
+  return result;
+}
+
+/// Estimates the SNR of the update dw = -eta (J(w0 + z) + v - b) z at w0 (paper eqs. (5), (6),
+/// (13)) from `params.samples` draws of `sampler`, v ~ N(0, noise_std^2).
+///
+/// The power along and across the true gradient are sample means, so eta cancels. The interval
+/// is by batch means: the jackknife over the `batches` batch sums, which is valid for samplers
+/// that correlate consecutive draws (Antithetic) as long as a batch is much longer than that
+/// correlation. Every batch starts from a copy of `sampler` and of `cost` and from its own RNG
+/// stream, so the result is bit-identical for any number of threads. `cost` is called as
+/// `cost(w)` with a `const Vector<S::Dim>&`, concurrently on copies when threads > 1. Nothing is
+/// allocated per sample. `params.exact_noise` and `params.control_variates` reduce the variance
+/// (docs/snr.md, "Variance reduction"). This is monte_carlo_sweep() with one scale (1) and one
+/// noise level.
+///
+/// Throws InvalidArgument for a sampler of dimension < 2, a w0 of the wrong size or not finite,
+/// bad params, and a gradient (given or finite-difference) that is not finite or is zero.
+template <Sampler S, CostFunction<S::Dim> Cost>
+MonteCarloResult monte_carlo(const S& sampler, const Cost& cost, const Vector<S::Dim>& w0,
+                             const MonteCarloParams<S::Dim>& params = {}) {
+  params.validate(sampler.dim());
+  MonteCarloParams<S::Dim> sweep = params;
+  sweep.noise_std = 0.0;
+  return monte_carlo_sweep(sampler, cost, w0, {1.0}, {params.noise_std}, sweep).cells.front();
 }
 
 }  // namespace wpg::snr
