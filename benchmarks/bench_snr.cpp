@@ -69,6 +69,49 @@ void BM_MonteCarlo(benchmark::State& state) {
   state.counters["snr"] = snr;
 }
 
+// The non-quadratic workload of docs/performance.md, "Time to an interval": the quartic
+// J(w) = |w|^2 + |w|^4 / 4 at w0 = e_1 (|grad J| = 3), same noise, magnitude and baseline as
+// above, N = 5. On the bowl the shell's control-variate estimate is exact; here no mode reaches
+// zero variance (docs/snr.md, "Variance reduction").
+struct Quartic {
+  double operator()(const wpg::Vector<5>& w) const {
+    const double w2 = w.squaredNorm();
+    return w2 + 0.25 * w2 * w2;
+  }
+};
+
+// Throughput and the relative 95 % half-width reached, plain (noise drawn) or reduced
+// (exact_noise + control_variates); benchmarks/run_snr_bench.sh turns them into the CPU time a
+// +-1 % interval takes, (half-width / 1 %)^2 times the run's.
+template <bool Shell, bool Reduced>
+void BM_Quartic(benchmark::State& state) {
+  const wpg::Vector<5> w0 = start_point<5>();
+  wpg::snr::MonteCarloParams<5> params{.samples = kSamples,
+                                       .seed = 1,
+                                       .batches = 64,
+                                       .threads = static_cast<unsigned>(state.range(0)),
+                                       .noise_std = kNoiseStd,
+                                       .exact_noise = Reduced,
+                                       .control_variates = Reduced};
+  params.gradient = 3.0 * w0;
+  wpg::snr::Estimate e;
+  for (auto _ : state) {
+    if constexpr (Shell) {
+      e = wpg::snr::monte_carlo(wpg::ShellSampler<5>(kMagnitude), Quartic{}, w0, params).snr;
+    } else {
+      e = wpg::snr::monte_carlo(wpg::GaussianSampler<5>(kMagnitude / std::sqrt(5.0)), Quartic{}, w0,
+                                params)
+              .snr;
+    }
+    benchmark::DoNotOptimize(std::as_const(e.value));
+    ++params.seed;
+  }
+  state.counters["samples_per_s"] =
+      benchmark::Counter(static_cast<double>(kSamples) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["relative_half_width"] = 1.96 * e.standard_error / e.value;
+}
+
 template <int N>
 void BM_Limit_RngWords(benchmark::State& state) {
   wpg::Rng rng(1);
@@ -219,6 +262,32 @@ BENCHMARK(BM_MonteCarlo<5, true>)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MonteCarlo<5, false>)
     ->Name("MonteCarlo/gaussian/N:5")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<true, false>)
+    ->Name("Quartic/plain/shell/N:5")
+    ->Arg(1)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<false, false>)
+    ->Name("Quartic/plain/gaussian/N:5")
+    ->Arg(1)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<true, true>)
+    ->Name("Quartic/reduced/shell/N:5")
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<false, true>)
+    ->Name("Quartic/reduced/gaussian/N:5")
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")

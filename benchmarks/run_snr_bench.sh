@@ -21,12 +21,14 @@ echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
 "$build/benchmarks/bench_snr" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_format=json >"$out/cpp.json"
 /usr/bin/python3 benchmarks/snr_reference.py >"$out/numpy.json"
+/usr/bin/python3 benchmarks/snr_interval_reference.py >"$out/interval.json"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-/usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" <<'PY'
+/usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" "$out/interval.json" <<'PY'
 import json, sys
 runs = json.load(open(sys.argv[1]))["benchmarks"]
 cpp = {b["run_name"]: b for b in runs if b.get("aggregate_name") == "median"}
 ref = json.load(open(sys.argv[2]))
+interval = json.load(open(sys.argv[3]))
 samples = 1 << 20  # per benchmark iteration (bench_snr.cpp, kSamples)
 scale = {"ms": 1e-3, "us": 1e-6, "ns": 1e-9, "s": 1.0}
 def rate(name, clock):  # M samples/s from the median time of one iteration
@@ -53,4 +55,25 @@ for n in (2, 5):
         print(f"| {s}, N = {n} | {np_rate:.2f} | {one_cpu:.1f} | {one_cpu / np_rate:.1f}x |"
               f" {rate(two, 'real_time'):.1f} | {speedup:.2f}x | {lim:.1f} | {one_cpu / lim:.0%} |"
               f" {words:.0f} | {bound:.0f} | {bound / np_rate:.1f}x |")
+print()
+print("Time to a +-1 % (95 %) interval, quartic, N = 5, one core (CPU time; (hw / 1 %)^2 x the"
+      " run's time), and throughput of the same algorithm (exact noise + control variates):")
+print("| workload | numpy plain: hw, s to 1 % | wpg reduced: hw, s to 1 % | time ratio |"
+      " numpy reduced [M/s] | wpg reduced 1 thread [M/s] | same-algorithm ratio |"
+      " wpg 2 threads / 1 (wall) |")
+print("|---|---|---|---:|---:|---:|---:|---:|")
+for s in ("shell", "gaussian"):
+    one = cpp[f"Quartic/reduced/{s}/N:5/threads:1/real_time"]
+    two = cpp[f"Quartic/reduced/{s}/N:5/threads:2/real_time"]
+    cpu_s = one["cpu_time"] * scale[one["time_unit"]]
+    hw = one["relative_half_width"]
+    to_1pct = cpu_s * (hw / 0.01) ** 2
+    plain = interval[f"plain/{s}/N:5"]
+    same = interval[f"reduced/{s}/N:5"]
+    rate1 = samples / cpu_s / 1e6
+    speedup = one["real_time"] / two["real_time"]
+    print(f"| {s}, N = 5 | {plain['relative_half_width']:.2%}, {plain['cpu_s_to_1pct']:.3g} s |"
+          f" {hw:.3%}, {to_1pct:.3g} s | {plain['cpu_s_to_1pct'] / to_1pct:.0f}x |"
+          f" {same['samples_per_cpu_s'] / 1e6:.2f} | {rate1:.1f} |"
+          f" {rate1 / (same['samples_per_cpu_s'] / 1e6):.1f}x | {speedup:.2f}x |")
 PY
