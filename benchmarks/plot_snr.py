@@ -58,8 +58,9 @@ def main(csv_path, png_path):
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("SNR, paper eq. (5)")
     axes[0][-1].legend(fontsize=8, loc="upper right")
-    fig.suptitle("SNR vs sampling magnitude: points Monte-Carlo (95 % CI), lines closed form; "
-                 "dashed 3/(N-1), dotted 1/(N-1)", fontsize=9)
+    fig.suptitle("SNR vs sampling magnitude: points Monte-Carlo (95 % CI; with common random "
+                 "numbers their errors are correlated), lines closed form; dashed 3/(N-1), "
+                 "dotted 1/(N-1)", fontsize=9)
     fig.tight_layout()
     fig.savefig(png_path, dpi=130)
 

@@ -5,7 +5,7 @@
 #   benchmarks/snr_compare.sh BUILD_DIR > docs/figures/snr_shell_vs_gaussian.csv
 set -euo pipefail
 curves="$1/benchmarks/wpg-snr-curves"
-echo "sampler,dim,noise_var,magnitude,snr_mc,snr_mc_low,snr_mc_high,snr_analytic"
+echo "sampler,dim,noise_var,magnitude,snr_mc,snr_mc_low,snr_mc_high,snr_analytic,samples"
 for n in 2 5; do
   for nv in 0.13 0.65; do
     # r*^2 = 2 s/h, m_g*^2 = N 2 s/(h sqrt((N+2)(N+4))), m_c = r* (N/(2(N+2)))^(1/4); h = 2

@@ -55,6 +55,13 @@ if(WPG_BUILD_EXAMPLES)
   set_tests_properties(cli.wpg_learn_rig PROPERTIES TIMEOUT 300)
 endif()
 
+# wpg-snr-curves' closed-form column against exact Gauss quadrature in numpy/scipy, 1e-12.
+if(TARGET wpg-snr-curves)
+  add_test(NAME cli.snr_closed_form COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/snr_closed_form.sh
+                                            $<TARGET_FILE:wpg-snr-curves>)
+  set_tests_properties(cli.snr_closed_form PROPERTIES TIMEOUT 120)
+endif()
+
 # Every executable: --version, --help with examples and exit codes, exit code 2 for a bad flag or
 # value, 1 for a runtime error.
 set(tools)
