@@ -37,7 +37,11 @@ struct Options {
   std::string rig = "mock";
   std::string sampler = "shell";
   double radius = wpg::StrokeLearningParams{}.radius_fraction;
-  double sigma = 0.0;  // 0: matched to the radius, radius / sqrt(5)
+  std::string radius_text = wpg::detail::to_text(radius);  // --radius: a fraction or auto
+  bool auto_radius = false;  // --radius auto: radius is then --radius-init
+  double radius_init = wpg::StrokeLearningParams{}.radius_fraction;
+  bool normalize_reward = false;  // on with --radius auto
+  double sigma = 0.0;             // 0: matched to the radius, radius / sqrt(5)
   double learning_rate = wpg::StrokeLearningParams{}.learning_rate;
   std::string baseline = "moving-average";
   std::uint64_t trials = 400;
@@ -55,6 +59,12 @@ struct Options {
   std::string plot_dir;
   std::uint64_t plot_every = 0;  // 0: plot only at the end
   bool quiet = false;
+  double mock_noise_scale = 1.0;
+  bool truth = false;
+  std::uint64_t eval_every = 0;
+
+  /// The simulated plate of --rig mock.
+  wpg::MockPlateParams mock() const { return {.seed = seed, .noise_scale = mock_noise_scale}; }
 
   /// The settings a checkpoint must agree with to be resumed: everything but the file names, the
   /// output options, the trial budget and the rig's address (a rig may come back at another port
@@ -63,10 +73,20 @@ struct Options {
   std::string fingerprint() const {
     using wpg::detail::to_text;
     std::ostringstream os;
-    os << "sampler=" << sampler << " radius=" << to_text(radius) << " sigma=" << to_text(sigma)
-       << " eta=" << to_text(learning_rate) << " baseline=" << baseline
-       << " k=" << periods_per_trial << " s=" << settling_periods << " A=" << to_text(amplitude)
-       << " T=" << to_text(period) << " init=" << init << " seed=" << seed;
+    os << "sampler=" << sampler << " radius=" << (auto_radius ? "auto:" : "") << to_text(radius)
+       << " sigma=" << to_text(sigma) << " eta=" << to_text(learning_rate)
+       << " baseline=" << baseline << " k=" << periods_per_trial << " s=" << settling_periods
+       << " A=" << to_text(amplitude) << " T=" << to_text(period) << " init=" << init
+       << " seed=" << seed;
+    // The newer settings only when set, so that a checkpoint of before them still resumes.
+    if (mock_noise_scale != 1.0)
+      os << " noise_scale=" << to_text(mock_noise_scale);
+    if (eval_every > 0)
+      os << " eval_every=" << eval_every;
+    if (truth)
+      os << " truth";
+    if (normalize_reward)
+      os << " normalize_reward";
     return os.str();
   }
 };
@@ -208,6 +228,10 @@ class Progress {
   std::chrono::steady_clock::time_point m_start;
 };
 
+/// The noise-free optimum of the default stroke (A = 0.03 m, T = 1 s) on the default MockPlate
+/// (docs/figures/mock_plate_optimum.csv), drawn with --truth at that stroke.
+constexpr double kMockOptimum = 5.5843;
+
 /// gnuplot script after `dir`, `log`, `done`, `middle` and `total` are set. wpg-learn sets `tmp`
 /// to render into NAME.png.tmp and renames that over NAME.png (a viewer never sees a partial PNG).
 constexpr const char* kPlotScript = R"(
@@ -222,7 +246,19 @@ set ylabel 'reward 1/c_mt (dimensionless)'
 set xrange [0:total]
 set key bottom right
 plot log using 1:(strcol(14) eq 'ok' ? $2 : NaN) every ::1 with points pt 7 ps 0.4 lc rgb '#8888cc' title 'measured reward of each trial (w + z)', \
-     '' using 1:(strcol(14) eq 'ok' ? $3 : NaN) every ::1 with lines lw 2 lc rgb '#cc3333' title 'baseline (moving average)'
+     '' using 1:(strcol(14) eq 'ok' ? $3 : NaN) every ::1 with lines lw 2 lc rgb '#cc3333' title 'baseline (moving average)')";
+
+/// The learning curve's extra curves: the evaluation rows (--eval-every), the true reward of w
+/// and the optimum (--truth; the columns of the CostOfTransport log).
+constexpr const char* kPlotEvaluated = R"(, \
+     '' using 1:(strcol(14) eq 'evaluation' ? $2 : NaN) every ::1 with linespoints pt 5 ps 0.6 lc rgb '#228822' title 'evaluated reward of w (--eval-every)')";
+constexpr const char* kPlotTruth = R"(, \
+     '' using 1:(strcol(14) ne 'evaluation' ? $18 : NaN) every ::1 with lines lw 2 lc rgb '#000000' title 'true reward of w (--truth)')";
+constexpr const char* kPlotOptimum = R"(, \
+     optimum with lines dt 2 lc rgb '#555555' title sprintf('optimum %.4g (noise-free)', optimum))";
+
+/// The waveform plot, after the learning curve.
+constexpr const char* kPlotWaveforms = R"(
 set output dir.'/waveforms.png'.tmp
 set title sprintf('Stroke z(t) after %d of %d trials', done, total)
 set xlabel 't [s]'
@@ -303,7 +339,9 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
   gp << "dir = " << gnuplot_quoted(fs::absolute(o.plot_dir).string()) << '\n'
      << "log = " << gnuplot_quoted(fs::absolute(o.log).string()) << '\n'
      << "done = " << trials_done << "\nmiddle = " << middle << "\ntotal = " << o.trials << '\n'
-     << kPlotScript;
+     << "optimum = " << wpg::detail::to_text(kMockOptimum) << '\n'
+     << kPlotScript << (o.eval_every > 0 ? kPlotEvaluated : "") << (o.truth ? kPlotTruth : "")
+     << (o.truth && o.amplitude == 0.03 && o.period == 1.0 ? kPlotOptimum : "") << kPlotWaveforms;
   wpg::detail::write_file_atomically(script, "gnuplot script", gp.str(), false);
   const std::array<fs::path, 2> pngs{fs::path(o.plot_dir) / "learning_curve.png",
                                      fs::path(o.plot_dir) / "waveforms.png"};
@@ -314,6 +352,10 @@ void plot(const Options& o, const wpg::SymmetricStroke& stroke, const Parameters
     wpg::detail::rename_written_temporary(wpg::detail::temporary_path(png), png, "plot");
 }
 
+/// The bounds of --radius auto, as fractions of |w|.
+constexpr double kMinAutoRadius = 0.002;
+constexpr double kMaxAutoRadius = 0.5;
+
 template <class Rig, class Optimizer>
 int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer) {
   const wpg::SymmetricStroke stroke({.amplitude_m = o.amplitude, .period_s = o.period});
@@ -322,8 +364,16 @@ int learn(Rig& rig, const Options& o, const Parameters& w0, Optimizer optimizer)
                         .periods_per_trial = o.periods_per_trial,
                         .settling_periods = o.settling_periods,
                         .seed = wpg::learner_seed(o.seed),
+                        .eval_every = o.eval_every,
                         .durable = o.durable || o.rig != "mock",
                         .config = o.fingerprint()});
+  if (o.truth) {  // only with --rig mock (check())
+    learner.set_truth([&stroke, plate = o.mock().noise_free()](const Parameters& w) {
+      const auto waveform = stroke.waveform(w);
+      const auto truth = wpg::steady_state_truth(plate, waveform, waveform.period());
+      return truth ? truth->reward : std::nan("");
+    });
+  }
   for (const auto& file : {o.log, o.checkpoint})  // once the Learner has checked the settings
     fs::create_directories(fs::absolute(file).parent_path());
   learner.set_log(o.log, o.overwrite);
@@ -397,6 +447,18 @@ int learn_on(Rig& rig, const Options& o) {
       return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::MovingAverageBaseline(*gamma)));
     return learn(rig, o, w0, settings.optimizer(w0, sampler, wpg::NoBaseline{}));
   };
+  if (o.auto_radius || o.normalize_reward) {  // check(): shell, moving average
+    const double norm = w0.norm();
+    return learn(rig, o, w0,
+                 wpg::StrokeLearningParams{.radius_fraction = o.radius,
+                                           .learning_rate = o.learning_rate,
+                                           .baseline_gamma = *parse_baseline(o.baseline),
+                                           .normalized_learning_rate = o.learning_rate}
+                     .snr_tuned_optimizer(w0, {.tune_radius = o.auto_radius,
+                                               .normalize_reward = o.normalize_reward,
+                                               .min_radius = kMinAutoRadius * norm,
+                                               .max_radius = kMaxAutoRadius * norm}));
+  }
   if (o.sampler == "shell")
     return with_baseline(settings.shell_sampler(w0));
   return with_baseline(settings.gaussian_sampler(w0));
@@ -432,8 +494,43 @@ void check_outputs(const Options& o) {
   }
 }
 
-/// Checks the flags that CLI11 cannot, before any file is touched; `sigma_given`: --sigma was.
-void check(Options& o, bool sigma_given) {
+/// Reads --radius (a positive fraction, or auto with --radius-init) into `o`.
+void parse_radius(Options& o, bool init_given) {
+  if (o.radius_text == "auto") {
+    o.auto_radius = true;
+    o.normalize_reward = true;
+    o.radius = o.radius_init;
+    if (!(o.radius >= kMinAutoRadius && o.radius <= kMaxAutoRadius)) {
+      throw UsageError("--radius-init: must be in [" + wpg::detail::to_text(kMinAutoRadius) + ", " +
+                       wpg::detail::to_text(kMaxAutoRadius) + "], the range --radius auto " +
+                       "tunes in (got " + wpg::detail::to_text(o.radius) + ")");
+    }
+    return;
+  }
+  if (init_given)
+    throw UsageError("--radius-init: only with --radius auto; a fixed radius is --radius F");
+  const std::string& text = o.radius_text;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), o.radius);
+  if (error != std::errc{} || end != text.data() + text.size() || !(o.radius > 0.0) ||
+      !std::isfinite(o.radius)) {
+    throw UsageError("--radius: expected auto or a finite fraction of |w| > 0 (got '" + text +
+                     "')");
+  }
+}
+
+/// Checks the flags that CLI11 cannot, before any file is touched; `sigma_given`: --sigma was,
+/// `init_given`: --radius-init was, `rate_given`: --learning-rate was.
+void check(Options& o, bool sigma_given, bool init_given, bool rate_given) {
+  parse_radius(o, init_given);
+  if (o.normalize_reward) {
+    if (o.sampler != "shell" || !parse_baseline(o.baseline)) {
+      throw UsageError(std::string(o.auto_radius ? "--radius auto" : "--normalize-reward") +
+                       ": works with --sampler shell and a moving-average baseline; drop "
+                       "--sampler gaussian or --baseline none");
+    }
+    if (!rate_given)
+      o.learning_rate = wpg::StrokeLearningParams{}.normalized_learning_rate;
+  }
   if (sigma_given && o.sampler != "gaussian") {
     throw UsageError(
         "--sigma: sets the Gaussian sampler's width, and the shell sampler has none; add "
@@ -445,6 +542,15 @@ void check(Options& o, bool sigma_given) {
     throw UsageError(
         "--plot: gnuplot reads its script line by line, so neither --plot nor --log "
         "may contain a newline");
+  }
+  if (o.rig != "mock" && (o.truth || o.mock_noise_scale != 1.0)) {
+    throw UsageError(std::string(o.truth ? "--truth" : "--mock-noise-scale") +
+                     ": only with --rig mock; a real rig's true reward and noise are unknown");
+  }
+  try {
+    o.mock().validate();
+  } catch (const wpg::InvalidArgument& e) {
+    throw UsageError(std::string("--mock-noise-scale: ") + e.what());
   }
   if (o.plot_every > 0 && o.plot_dir.empty())
     throw UsageError("--plot-every: needs --plot DIR, the directory to draw into");
@@ -494,18 +600,30 @@ int main(int argc, char** argv) {
   app.add_option("--sampler", o.sampler, "perturbation distribution")
       ->check(CLI::IsMember({"shell", "gaussian"}))
       ->capture_default_str();
-  app.add_option("--radius", o.radius, "shell radius, as a fraction of |w|")
-      ->check(wpg_tool::positive())
+  app.add_option("--radius", o.radius_text,
+                 "shell radius, as a fraction of |w|, or auto: tuned online towards the "
+                 "SNR-optimal radius from the measured noise and curvature (turns "
+                 "--normalize-reward on)")
       ->capture_default_str();
+  const CLI::Option* radius_init =
+      app.add_option("--radius-init", o.radius_init,
+                     "with --radius auto: the initial radius, as a fraction of |w|")
+          ->check(wpg_tool::positive())
+          ->capture_default_str();
+  app.add_flag("--normalize-reward", o.normalize_reward,
+               "divide the step by a running RMS of (J - b), so that scaling the reward changes "
+               "nothing; --learning-rate then defaults to " +
+                   wpg::detail::to_text(wpg::StrokeLearningParams{}.normalized_learning_rate));
   const CLI::Option* sigma =
       app.add_option("--sigma", o.sigma,
                      "with --sampler gaussian: sigma per component, as a fraction of |w|; the "
                      "default gives the shell's RMS magnitude")
           ->check(wpg_tool::positive())
           ->default_str("radius/sqrt(5)");
-  app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
-      ->check(wpg_tool::positive())
-      ->capture_default_str();
+  const CLI::Option* learning_rate =
+      app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
+          ->check(wpg_tool::positive())
+          ->capture_default_str();
   app.add_option("--baseline", o.baseline,
                  "none or moving-average[:GAMMA] (GAMMA default " +
                      wpg::detail::to_text(wpg::StrokeLearningParams{}.baseline_gamma) + ")")
@@ -552,9 +670,22 @@ int main(int argc, char** argv) {
       ->check(wpg_tool::whole<std::uint64_t>(0))
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress display");
+  app.add_option("--mock-noise-scale", o.mock_noise_scale,
+                 "with --rig mock: multiply the plate's turbulence and load-cell noise by S (0: "
+                 "noise-free; at most 5, where the turbulence intensity reaches 1)")
+      ->check(wpg_tool::non_negative())
+      ->capture_default_str();
+  app.add_flag("--truth", o.truth,
+               "with --rig mock: add the log column true_reward, the noise-free steady-state "
+               "reward of the policy w after each row (unknowable on a real rig)");
+  app.add_option("--eval-every", o.eval_every,
+                 "every K learning trials, one trial of the unperturbed policy w, logged with "
+                 "status evaluation and never learned from (0: none)")
+      ->check(wpg_tool::whole<std::uint64_t>(0))
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
-    check(o, sigma->count() > 0);
+    check(o, sigma->count() > 0, radius_init->count() > 0, learning_rate->count() > 0);
   } catch (const CLI::ParseError& e) {
     return wpg_tool::exit_code(app, e);
   } catch (const UsageError& e) {
@@ -563,7 +694,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (o.rig == "mock") {
-      wpg::MockPlate plate({.seed = o.seed});
+      wpg::MockPlate plate(o.mock());
       return learn_on(plate, o);
     }
     // A rig controller (or wpg-rig-sim) behind the rig protocol, docs/protocol.md.

@@ -12,6 +12,7 @@
 #include <wpg/learning/learner.hpp>
 #include <wpg/learning/learner_params.hpp>
 #include <wpg/learning/optimizer.hpp>
+#include <wpg/learning/snr_tuned.hpp>
 #include <wpg/learning/stroke_learning.hpp>
 #include <wpg/learning/trial.hpp>
 #include <wpg/learning/trial_log.hpp>

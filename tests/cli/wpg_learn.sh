@@ -47,6 +47,14 @@ expect_usage_error "newline" --plot "$dir/a
 b" --log "$dir/x.csv"
 expect_usage_error "--plot-every: needs --plot DIR" --plot-every 10 --log "$dir/x.csv"
 expect_usage_error "--plot-every" --plot-every -1 --plot "$dir/p" --log "$dir/x.csv"
+expect_usage_error "--radius: expected auto" --radius fast --log "$dir/x.csv"
+expect_usage_error "--radius-init: only with --radius auto" --radius-init 0.2 --log "$dir/x.csv"
+expect_usage_error "--radius-init: must be in" --radius auto --radius-init 0.9 --log "$dir/x.csv"
+expect_usage_error "works with --sampler shell" --radius auto --sampler gaussian --log "$dir/x.csv"
+expect_usage_error "works with --sampler shell" --normalize-reward --baseline none --log "$dir/x.csv"
+expect_usage_error "--truth: only with --rig mock" --truth --rig tcp://127.0.0.1:9 --log "$dir/x.csv"
+expect_usage_error "--mock-noise-scale" --mock-noise-scale 6 --log "$dir/x.csv"
+expect_usage_error "--eval-every" --eval-every -3 --log "$dir/x.csv"
 [ ! -e "$dir/x.csv" ] || fail "a rejected invocation created its log"
 
 echo "precious" >"$dir/keep.csv"
@@ -238,6 +246,33 @@ echo "killed after $rows of 60 trials"
 cmp -s "$dir/whole.csv" "$dir/killed.csv" || fail "the resumed log differs from the uninterrupted one"
 cmp -s "$dir/whole.csv.ckpt" "$dir/killed.csv.ckpt" ||
   fail "the resumed checkpoint differs from the uninterrupted one"
+
+# The same with this issue's flags: the truth column, evaluation rows, another noise level and the
+# SNR-tuned radius with its estimators in the checkpoint.
+args=(--quiet --trials 120 --truth --eval-every 7 --mock-noise-scale 2 --radius auto
+  --radius-init 0.05 --seed 4)
+"$learn" "${args[@]}" --log "$dir/whole_auto.csv" || fail "the uninterrupted auto run failed"
+head -1 "$dir/whole_auto.csv" | grep -q ',detail,true_reward$' || fail "no true_reward column"
+[ "$(grep -c ',evaluation,' "$dir/whole_auto.csv")" -eq 17 ] || fail "not 120 / 7 = 17 evaluation rows"
+"$learn" "${args[@]}" --log "$dir/killed_auto.csv" &
+pid=$!
+for _ in $(seq 1 400); do
+  rows=$(($(wc -l 2>/dev/null <"$dir/killed_auto.csv" || echo 0) - 1))
+  [ "$rows" -ge 30 ] && break
+  sleep 0.01
+done
+kill -KILL "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+echo "auto run killed after $(($(wc -l <"$dir/killed_auto.csv") - 1)) of 137 rows"
+"$learn" "${args[@]}" --log "$dir/killed_auto.csv" --resume || fail "the resumed auto run failed"
+cmp -s "$dir/whole_auto.csv" "$dir/killed_auto.csv" ||
+  fail "the resumed auto log differs from the uninterrupted one"
+cmp -s "$dir/whole_auto.csv.ckpt" "$dir/killed_auto.csv.ckpt" ||
+  fail "the resumed auto checkpoint differs from the uninterrupted one"
+"$learn" --quiet --trials 20 --radius auto --radius-init 0.05 --seed 4 \
+  --log "$dir/other_auto.csv" || fail "the auto run without --truth failed"
+"$learn" "${args[@]}" --log "$dir/other_auto.csv" --resume 2>/dev/null &&
+  fail "a checkpoint without --truth, --eval-every and --mock-noise-scale resumed a run with them"
 
 if [ "$failures" -eq 0 ]; then echo "wpg-learn CLI: all checks passed"; fi
 exit $((failures > 0))

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <exception>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -144,6 +145,18 @@ class Learner {
     m_checkpoint = std::make_unique<Checkpoint>(std::move(path), m_params.durable);
   }
 
+  /// Adds the column `true_reward` to the trial log: `truth(w)`, the true (noise-free) reward of
+  /// the policy w after each row, which only a simulator knows (for MockPlate:
+  /// steady_state_truth() on its noise_free() parameters). Throws LogicError once run() has
+  /// opened the log.
+  void set_truth(std::function<double(const Parameters&)> truth) {
+    if (m_log.is_open())
+      throw LogicError("Learner::set_truth: the log is open; call it before run()");
+    m_truth = std::move(truth);
+    m_log = TrialLog(m_policy.dimension(), m_reward.diagnostic_names(), m_params.durable,
+                     static_cast<bool>(m_truth));
+  }
+
   /// Restores the state from the checkpoint file set by set_checkpoint(). Throws FormatError if
   /// it is torn, corrupt or was written with a different configuration, IoError if unreadable,
   /// LogicError without set_checkpoint(). run() then refuses (FormatError) a log whose header
@@ -205,6 +218,8 @@ class Learner {
   const R& reward() const noexcept { return m_reward; }
   const SafetyEnvelope& envelope() const noexcept { return m_envelope; }
   const TrialResult& last_result() const noexcept { return m_result; }
+  /// The last evaluation trial (LearnerParams::eval_every); its `trial` is 0 before the first.
+  const TrialResult& last_evaluation() const noexcept { return m_evaluation; }
   const LearnerParams& params() const noexcept { return m_params; }
   /// The header row of this learner's trial log (TrialLog::header()).
   const std::string& log_header() const noexcept { return m_log.header(); }
@@ -243,11 +258,57 @@ class Learner {
     }
     r.w = m_optimizer.parameters();
     ++m_trial;
-    const bool stops = update_fault_streak(r);
+    bool stops = update_fault_streak(r);
+    if (m_truth)
+      r.true_reward = m_truth(m_optimizer.parameters());
     if (m_log.is_open())
       m_log.append(r);
+    if (m_params.eval_every > 0 && m_trial % m_params.eval_every == 0)
+      stops = evaluate(stops) || stops;
     if (m_checkpoint)
       m_checkpoint->save([this](std::ostream& os) { save(os); });
+    return stops;
+  }
+
+  /// The evaluation trial after learning trial m_trial: plays w itself, logs it, tells nothing.
+  /// It is part of that trial's checkpoint, so every eval_every-th trial has exactly one row of
+  /// it; when that trial's fault already ends the run (`stopping`), the row says so and nothing
+  /// is played. True if its own rig fault ends the run.
+  bool evaluate(bool stopping) {
+    TrialResult& e = m_evaluation;
+    e.trial = m_trial;
+    e.evaluation = true;
+    e.reward = e.baseline = std::numeric_limits<double>::quiet_NaN();
+    e.diagnostics = RewardResult::nan_diagnostics();
+    e.detail.clear();
+    e.fault.reset();
+    e.w = m_optimizer.parameters();
+    e.z.setZero(e.w.size());
+    e.status = TrialStatus::ok;
+    const auto waveform = m_policy.waveform(m_optimizer.parameters());
+    if (stopping) {
+      e.status = TrialStatus::rig_fault;
+      e.detail = "not played: the learning trial's fault ends the run";
+    } else if (const auto violation = m_envelope.check(waveform)) {
+      e.status = TrialStatus::rejected;
+      e.detail = violation->message();
+    } else if (play(waveform, e, false)) {
+      m_score.clear();
+      m_reward.score(m_record, m_score);
+      e.diagnostics = m_score.diagnostics;
+      if (m_score.status == RewardStatus::invalid_record || !std::isfinite(m_score.value)) {
+        e.status = TrialStatus::invalid_measurement;
+        e.detail = m_score.status == RewardStatus::invalid_record ? m_score.detail
+                                                                  : "reward is not finite";
+      } else {
+        e.reward = m_score.value;
+      }
+    }
+    e.true_reward =
+        m_truth ? m_truth(m_optimizer.parameters()) : std::numeric_limits<double>::quiet_NaN();
+    const bool stops = !stopping && update_fault_streak(e);
+    if (m_log.is_open())
+      m_log.append(e);
     return stops;
   }
 
@@ -276,23 +337,30 @@ class Learner {
     return stops;
   }
 
-  /// Samples the waveform at the rig's rate and plays it. False, with `r` filled in and the
-  /// candidate discarded, when the rig refused it (its own limits, checked before anything
-  /// moves: `rejected`) or faulted.
+  /// Samples the waveform at the rig's rate and plays it. False, with `r` filled in and (if
+  /// `candidate`) the candidate discarded, when the rig refused it (its own limits, checked
+  /// before anything moves: `rejected`) or faulted.
   template <class Waveform>
-  bool play(const Waveform& waveform, TrialResult& r) {
+  bool play(const Waveform& waveform, TrialResult& r, bool candidate = true) {
+    const auto fail = [&](std::string_view why, TrialStatus status) {
+      if (candidate) {
+        reject(r, why, status);
+      } else {
+        r.status = status;
+        r.detail = why;
+      }
+    };
     m_request.period_s = waveform.period();
     try {
       sample_trajectory(waveform, m_request.period_s, m_rig.info(), m_setpoints);
       if (const RigStatus status = m_rig.run(m_setpoints, m_request, m_record); !status.ok())
         r.fault = status.fault();
     } catch (const TrajectoryRejected& e) {
-      reject(r, e.what());
+      fail(e.what(), TrialStatus::rejected);
       return false;
     }
     if (r.fault) {
-      reject(r, std::string(to_string(r.fault->code)) + ": " + r.fault->detail,
-             TrialStatus::rig_fault);
+      fail(std::string(to_string(r.fault->code)) + ": " + r.fault->detail, TrialStatus::rig_fault);
       return false;
     }
     return true;
@@ -334,7 +402,8 @@ class Learner {
                           "log '" +
                           m_log_path.string() + "'; resume without a log, or start a new run");
       }
-      m_log.resume(m_log_path, m_trial, *m_resumed_log_digest);
+      const std::uint64_t evaluations = m_params.eval_every > 0 ? m_trial / m_params.eval_every : 0;
+      m_log.resume(m_log_path, m_trial + evaluations, *m_resumed_log_digest);
     } else
       m_log.create(m_log_path, m_overwrite_log);
   }
@@ -432,6 +501,8 @@ class Learner {
   StrokeRecord m_record;
   RewardResult m_score;
   TrialResult m_result;
+  TrialResult m_evaluation;
+  std::function<double(const Parameters&)> m_truth;  // set_truth(); empty: no true_reward column
   TrialLog m_log;
   std::filesystem::path m_log_path;
   bool m_overwrite_log = false;

@@ -48,6 +48,12 @@ struct LearnerParams {
   /// one number seeds both the learner and a simulated plate, give the plate the number and the
   /// learner learner_seed() of it.
   std::uint64_t seed = 1;
+  /// Every `eval_every` learning trials, one evaluation trial of the unperturbed policy w (the
+  /// same periods per trial), logged as its own row (TrialLog), never counted as a learning trial
+  /// and never told to the optimiser: it measures the policy, not the exploration around it. It
+  /// does not feed the baseline either, so the optimiser sees the same kind of values with and
+  /// without it (the rig's state and noise stream still advance through it). 0: none.
+  std::uint64_t eval_every = 0;
   /// Limits on each candidate stroke's exact peaks; empty: default_envelope() of the rig's limits.
   std::optional<SafetyEnvelopeParams> envelope = std::nullopt;
   /// The trial log and the checkpoint are on disk before the next trial starts: every log row,

@@ -8,6 +8,7 @@
 
 #include <wpg/baseline/baseline.hpp>
 #include <wpg/core/error.hpp>
+#include <wpg/learning/snr_tuned.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
@@ -35,6 +36,10 @@ struct StrokeLearningParams {
   double learning_rate = 0.15;
   /// gamma of the moving-average baseline.
   double baseline_gamma = 0.2;
+  /// eta in dw = eta (J - b) / rms(J - b) z, the step with the reward normalised
+  /// (SnrTunedParams::normalize_reward): the step in units of the radius, whatever the reward's
+  /// scale.
+  double normalized_learning_rate = 0.1;
 
   void validate() const {
     constexpr const char* kWho = "StrokeLearningParams";
@@ -42,6 +47,7 @@ struct StrokeLearningParams {
     detail::require_non_negative(kWho, "sigma_fraction", sigma_fraction);
     detail::require_positive(kWho, "learning_rate", learning_rate);
     detail::require_in_half_open(kWho, "baseline_gamma", baseline_gamma, 0.0, 1.0);
+    detail::require_positive(kWho, "normalized_learning_rate", normalized_learning_rate);
   }
 
   /// The WP settings for maximising the reward from w0. Throws InvalidArgument naming the field
@@ -75,6 +81,18 @@ struct StrokeLearningParams {
   WeightPerturbation<S, B> optimizer(const SymmetricStroke::Parameters& w0, S sampler,
                                      B baseline) const {
     return {w0, std::move(sampler), update(w0), std::move(baseline)};
+  }
+
+  /// Shell WP from w0 whose radius (from radius_fraction |w0|) is tuned online and whose step is
+  /// normalised as `tuned` says, with the moving-average baseline; eta is
+  /// normalized_learning_rate when the reward is normalised, learning_rate otherwise.
+  SnrTunedWeightPerturbation<5> snr_tuned_optimizer(const SymmetricStroke::Parameters& w0,
+                                                    SnrTunedParams tuned) const {
+    WeightPerturbationParams<5> wp = update(w0);
+    if (tuned.normalize_reward)
+      wp.learning_rate = normalized_learning_rate;
+    return SnrTunedWeightPerturbation<5>(
+        {w0, shell_sampler(w0), wp, MovingAverageBaseline(baseline_gamma)}, tuned);
   }
 
   /// The shell-sampling optimiser of the paper's final configuration, starting at w0.

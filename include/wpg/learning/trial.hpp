@@ -63,6 +63,12 @@ struct TrialResult {
   std::string detail = {};
   /// Set for rig_fault.
   std::optional<RigFault> fault = std::nullopt;
+  /// An evaluation trial (LearnerParams::eval_every): the unperturbed policy w was played, z is
+  /// zero, and nothing was told to the optimiser. `trial` is the learning trial it follows.
+  bool evaluation = false;
+  /// The true reward of the policy w after this trial, from Learner::set_truth() (a simulator's
+  /// noise-free value); NaN without one.
+  double true_reward = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Why Learner::run() returned.

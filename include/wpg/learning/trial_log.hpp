@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -34,6 +35,13 @@ namespace wpg {
 /// newlines in `detail` become semicolons. For the default CostOfTransport reward the diagnostics
 /// are `energy_j,distance_m`.
 ///
+/// Two optional parts, both absent by default (a log without them is byte for byte the log of
+/// before they existed): an evaluation trial of the unperturbed w (LearnerParams::eval_every) is
+/// a row whose status is `evaluation` when it was measured (its z is zero, its baseline NaN, and
+/// its trial number the learning trial it follows), or the failure's status with a detail that
+/// starts with `evaluation:`; and, with `true_reward`, the header ends in a column `true_reward`
+/// holding the true reward of w after the row (Learner::set_truth(), simulation only).
+///
 /// The log keeps a digest of the bytes it holds (digest(): detail::Fnv1a64 of the header line and
 /// the rows, newlines included), which the Learner's checkpoint stores, so that resume() can
 /// refuse a log whose first rows are not the ones the checkpoint covers.
@@ -48,18 +56,26 @@ class TrialLog {
     std::string status;
     std::vector<double> diagnostics;
     std::string detail;
+    /// NaN in a log without the `true_reward` column.
+    double true_reward = std::numeric_limits<double>::quiet_NaN();
   };
+
+  /// The status an evaluation row has when it was measured.
+  static constexpr std::string_view kEvaluation = "evaluation";
 
   /// A log for a policy of `dimension` parameters and a reward with these diagnostics.
   /// `durable`: every row is on disk (fsync) before append() returns, and so is a new or
-  /// cut-back file and its directory entry.
-  TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true)
-      : m_header(header(dimension, diagnostics)),
+  /// cut-back file and its directory entry. `true_reward`: the log ends in that column.
+  TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true,
+           bool true_reward = false)
+      : m_header(header(dimension, diagnostics, true_reward)),
         m_diagnostics(diagnostics.size()),
-        m_durable(durable) {}
+        m_durable(durable),
+        m_true_reward(true_reward) {}
 
   /// The header row (without its newline).
-  static std::string header(Index dimension, std::span<const std::string_view> diagnostics) {
+  static std::string header(Index dimension, std::span<const std::string_view> diagnostics,
+                            bool true_reward = false) {
     std::string text = "trial,reward,baseline";
     for (const char* prefix : {",w", ",z"}) {
       for (Index i = 1; i <= dimension; ++i)
@@ -68,7 +84,7 @@ class TrialLog {
     text += ",status";
     for (const std::string_view name : diagnostics)
       text.append(",").append(name);
-    return text + ",detail";
+    return text + (true_reward ? ",detail,true_reward" : ",detail");
   }
   const std::string& header() const noexcept { return m_header; }
 
@@ -143,13 +159,20 @@ class TrialLog {
         detail::write_double(os, (*v)(i));
       }
     }
-    os << ',' << to_string(r.status) << ',';
+    os << ',' << (r.evaluation && r.status == TrialStatus::ok ? kEvaluation : to_string(r.status))
+       << ',';
     for (std::size_t i = 0; i < m_diagnostics; ++i) {
       detail::write_double(os, r.diagnostics[i]);
       os << ',';
     }
+    if (r.evaluation && r.status != TrialStatus::ok)
+      os << kEvaluation << ": ";
     for (char c : r.detail)
       os.put(c == ',' || c == '\n' ? ';' : c);
+    if (m_true_reward) {
+      os << ',';
+      detail::write_double(os, r.true_reward);
+    }
     os << '\n';
     if (!m_file.append(os.str()))
       detail::fail_io("cannot append to trial log", m_path);
@@ -175,11 +198,14 @@ class TrialLog {
            names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
       ++dimension;
     const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension);
+    const bool true_reward = !names.empty() && names.back() == "true_reward";
+    const std::size_t tail = true_reward ? 1 : 0;  // cells after detail
     // The header of `dimension` parameters, with the names between status and detail as the
     // reward's diagnostics, and nothing else.
-    if (names.size() < fixed ||
-        header_line !=
-            header(dimension, std::span(names).subspan(fixed - 1, names.size() - fixed))) {
+    if (names.size() < fixed + tail ||
+        header_line != header(dimension,
+                              std::span(names).subspan(fixed - 1, names.size() - fixed - tail),
+                              true_reward)) {
       throw FormatError("'" + name + "' does not start with a trial log header");
     }
     std::vector<Row> rows;
@@ -219,11 +245,13 @@ class TrialLog {
       if (row.status != to_string(TrialStatus::ok) &&
           row.status != to_string(TrialStatus::rejected) &&
           row.status != to_string(TrialStatus::invalid_measurement) &&
-          row.status != to_string(TrialStatus::rig_fault))
+          row.status != to_string(TrialStatus::rig_fault) && row.status != kEvaluation)
         throw FormatError(where(fixed - 2) + ": '" + row.status + "' is not a trial status");
-      for (std::size_t i = fixed - 1; i + 1 < cells.size(); ++i)
+      for (std::size_t i = fixed - 1; i + 1 + tail < cells.size(); ++i)
         row.diagnostics.push_back(number_at(i));
-      row.detail = cells.back();
+      row.detail = cells[cells.size() - 1 - tail];
+      if (true_reward)
+        row.true_reward = number_at(cells.size() - 1);
     }
     return rows;
   }
@@ -252,6 +280,7 @@ class TrialLog {
   std::string m_header;
   std::size_t m_diagnostics = 0;
   bool m_durable = true;
+  bool m_true_reward = false;
   detail::Fnv1a64 m_digest;
   std::filesystem::path m_path;
   detail::AppendFile m_file;

@@ -215,6 +215,25 @@ class WeightPerturbation {
   /// for again. Nothing else changes.
   void discard() noexcept { m_pending = Pending::none; }
 
+  /// Replaces the sampler between updates, for a controller that tunes it from the trials
+  /// (SnrTunedWeightPerturbation). Throws LogicError while a candidate is pending (its z was
+  /// drawn from the old one), InvalidArgument for a sampler of another dimension.
+  void set_sampler(S sampler) {
+    if (m_pending != Pending::none)
+      throw LogicError(
+          "WeightPerturbation::set_sampler: a candidate is pending; tell or discard it");
+    if (sampler.dim() != m_sampler.dim())
+      detail::fail("WeightPerturbation::set_sampler", "dim", std::to_string(m_sampler.dim()),
+                   sampler.dim());
+    m_sampler = std::move(sampler);
+  }
+  /// Sets eta for the next updates, for a controller that normalises the reward
+  /// (SnrTunedWeightPerturbation). Throws InvalidArgument unless it is finite and > 0.
+  void set_learning_rate(double eta) {
+    detail::require_positive("WeightPerturbation::set_learning_rate", "learning_rate", eta);
+    m_params.learning_rate = eta;
+  }
+
   /// The current parameters w.
   const VectorType& parameters() const noexcept { return m_w; }
   /// The most recent perturbation z (pending, or used by the last update).

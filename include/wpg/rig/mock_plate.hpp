@@ -300,7 +300,7 @@ class MockPlate {
 
   /// The turbulent heave-drag and thrust coefficients of the current state (paper sec. 6.3).
   void update_turbulent_coefficients() noexcept {
-    const double sigma = m_params.turbulence_intensity;
+    const double sigma = m_params.turbulence_intensity * m_params.noise_scale;
     m_drag_now = m_heave_drag * (1.0 + sigma * m_xi_drag);
     m_thrust_now = m_thrust * (1.0 + sigma * m_xi_thrust);
   }
@@ -342,14 +342,15 @@ class MockPlate {
     s.time_s += 1.0 / m_params.sample_rate_hz;
     // Turbulence: Ornstein-Uhlenbeck, updated exactly every kTurbulenceStride samples (its
     // correlation time is far longer). Load-cell noise: one normal pair serves two samples.
-    if (m_step_count % kTurbulenceStride == 0 && m_params.turbulence_intensity > 0.0) {
+    if (m_step_count % kTurbulenceStride == 0 &&
+        m_params.turbulence_intensity * m_params.noise_scale > 0.0) {
       const auto xi = detail::standard_normal_pair(m_rng);
       m_xi_thrust = m_ou_decay * m_xi_thrust + m_ou_kick * xi[0];
       m_xi_drag = m_ou_decay * m_xi_drag + m_ou_kick * xi[1];
       update_turbulent_coefficients();
     }
     double noise = 0.0;
-    if (m_params.force_noise_n > 0.0) {
+    if (m_params.force_noise_n * m_params.noise_scale > 0.0) {
       if (m_step_count % 2 == 0) {
         const auto pair = detail::standard_normal_pair(m_rng);
         noise = pair[0];
@@ -359,7 +360,7 @@ class MockPlate {
       }
     }
     ++m_step_count;
-    return force + m_params.force_offset_n + m_params.force_noise_n * noise;
+    return force + m_params.force_offset_n + m_params.force_noise_n * m_params.noise_scale * noise;
   }
 
   /// Ends the run in progress with `fault`: the plate stops and parks.

@@ -48,6 +48,11 @@ struct MockPlateParams {
   double edge_drag_coefficient = 1.0;
   /// Relative amplitude sigma of the turbulent fluctuation of thrust and heave drag.
   double turbulence_intensity = 0.2;
+  /// Scales both noise sources, turbulence_intensity and force_noise_n, by this factor (1: the
+  /// calibrated plate; 0: noise-free), so that a learner can be tested at other noise levels
+  /// (`wpg-learn --mock-noise-scale`). The reward's noise standard deviation scales about
+  /// linearly with it. turbulence_intensity * noise_scale must stay <= 1.
+  double noise_scale = 1.0;
   /// Correlation time tau of the turbulent fluctuation [s].
   double turbulence_time_s = 0.2;
 
@@ -109,6 +114,9 @@ struct MockPlateParams {
     detail::require_non_negative(kWho, "thrust_coefficient", thrust_coefficient);
     detail::require_non_negative(kWho, "edge_drag_coefficient", edge_drag_coefficient);
     detail::require_in_closed(kWho, "turbulence_intensity", turbulence_intensity, 0.0, 1.0);
+    detail::require_non_negative(kWho, "noise_scale", noise_scale);
+    detail::require_in_closed(kWho, "turbulence_intensity * noise_scale",
+                              turbulence_intensity * noise_scale, 0.0, 1.0);
     detail::require_positive(kWho, "turbulence_time_s", turbulence_time_s);
     detail::require_non_negative(kWho, "bearing_coulomb_torque_n_m", bearing_coulomb_torque_n_m);
     detail::require_non_negative(kWho, "bearing_viscous_n_m_s", bearing_viscous_n_m_s);
