@@ -11,9 +11,10 @@ endforeach()
 # bench_mock_plate counts allocations per flap (tests/support/allocation_counter.hpp).
 target_sources(bench_mock_plate PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
 
-# MockPlate tools: the figures of docs/mock-plate.md and the optimum search. Every tool links
+# MockPlate tools: the figures of docs/mock-plate.md, the optimum search, and one plate served
+# over stdin/stdout for the CMA-ES comparison (benchmarks/cmaes_compare.py). Every tool links
 # wpg_tool: CLI11 and <wpg_tool.hpp> (--version, exit codes).
-foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum)
+foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum mock_plate_serve)
   add_executable(${tool} ${tool}.cpp)
   target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings wpg_tool)
 endforeach()

@@ -45,4 +45,16 @@ build/release/examples/wpg-learn --quiet --overwrite --log "$out/readme_learning
 "$bin/stroke_waveforms" --log "$out/readme_learning_log.csv" --trials 0,25,50,100,400 \
   --csv "$out/readme_learning_waveforms.csv"
 $py benchmarks/plot_learning.py "$out"
+
+# Honest convergence (docs/learning.md, "The SNR-tuned radius"): the radius against trials and the
+# measured, evaluated and true reward against trials, fixed 10 % against --radius auto, seed 1
+# (about 10 s: --truth costs 16 simulated periods per row).
+step "6 the radius and the measured, evaluated and true reward (--radius auto)"
+for run in "fixed:--radius 0.1" "auto:--radius auto"; do
+  # shellcheck disable=SC2086 # the flags are meant to split
+  build/release/examples/wpg-learn --quiet --overwrite --truth --eval-every 10 ${run#*:} \
+    --log "$scratch/${run%%:*}.csv" --checkpoint "$scratch/${run%%:*}.ckpt"
+done
+$py benchmarks/plot_convergence.py "$out" "fixed 10 %=$scratch/fixed.csv" \
+  "--radius auto=$scratch/auto.csv"
 echo "figures regenerated in $out/"

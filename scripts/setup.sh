@@ -7,6 +7,7 @@ packages=(
   cmake ninja-build g++ clang libclang-rt-14-dev clang-format
   libeigen3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox python3-numpy python3-scipy python3-matplotlib
+  python3-cmaes
   hyperfine bc
 )
 
