@@ -14,6 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 
 OPTIMUM = 5.5843  # docs/figures/mock_plate_optimum.csv
 
@@ -50,6 +51,9 @@ def main():
     ax.set_xlabel("trial")
     ax.set_ylabel("shell radius |z| / |w| [%]")
     ax.set_yscale("log")
+    ax.set_yticks([1, 2, 5, 10, 20, 50])
+    ax.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_title("Shell radius against trials (MockPlate, default noise, seed 1; auto is dithered ±25 %)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
