@@ -8,6 +8,7 @@
 
 #include <wpg/baseline/baseline.hpp>
 #include <wpg/core/error.hpp>
+#include <wpg/learning/snr_tuned.hpp>
 #include <wpg/learning/weight_perturbation.hpp>
 #include <wpg/policy/symmetric_stroke.hpp>
 #include <wpg/sampling/gaussian_sampler.hpp>
@@ -37,6 +38,10 @@ struct StrokeLearningParams {
   double baseline_gamma = 0.2;
   /// Decay of the eligibility trace (WeightPerturbationParams::trace_decay); 0: none.
   double trace_decay = 0.0;
+  /// eta in dw = eta (J - b) / rms(J - b) z, the step with the reward normalised
+  /// (SnrTunedParams::normalize_reward): the step in units of the radius, whatever the reward's
+  /// scale.
+  double normalized_learning_rate = 0.1;
 
   void validate() const {
     constexpr const char* kWho = "StrokeLearningParams";
@@ -46,6 +51,7 @@ struct StrokeLearningParams {
     detail::require_in_half_open(kWho, "baseline_gamma", baseline_gamma, 0.0, 1.0);
     if (!(trace_decay >= 0.0 && trace_decay < 1.0))
       detail::fail(kWho, "trace_decay", "in [0, 1)", trace_decay);
+    detail::require_positive(kWho, "normalized_learning_rate", normalized_learning_rate);
   }
 
   /// The WP settings for maximising the reward from w0 (of any scale-invariant stroke policy:
@@ -85,6 +91,18 @@ struct StrokeLearningParams {
   template <Sampler S, Baseline B>
   WeightPerturbation<S, B> optimizer(const Vector<S::Dim>& w0, S sampler, B baseline) const {
     return {w0, std::move(sampler), update(w0), std::move(baseline)};
+  }
+
+  /// Shell WP from w0 whose radius (from radius_fraction |w0|) is tuned online and whose step is
+  /// normalised as `tuned` says, with the moving-average baseline; eta is
+  /// normalized_learning_rate when the reward is normalised, learning_rate otherwise.
+  SnrTunedWeightPerturbation<5> snr_tuned_optimizer(const SymmetricStroke::Parameters& w0,
+                                                    SnrTunedParams tuned) const {
+    WeightPerturbationParams<5> wp = update(w0);
+    if (tuned.normalize_reward)
+      wp.learning_rate = normalized_learning_rate;
+    return SnrTunedWeightPerturbation<5>(
+        {w0, shell_sampler(w0), wp, MovingAverageBaseline(baseline_gamma)}, tuned);
   }
 
   /// The shell-sampling optimiser of the paper's final configuration, starting at w0.

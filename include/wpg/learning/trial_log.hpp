@@ -28,6 +28,15 @@
 
 namespace wpg {
 
+/// The optional columns of a TrialLog (all off: the log of before they existed, byte for byte).
+struct TrialLogColumns {
+  /// period_s, amplitude_m after z1..zN: the period and amplitude each trial played (a policy
+  /// that learns them, TimedStroke).
+  bool timing = false;
+  /// true_reward after detail (Learner::set_truth()).
+  bool true_reward = false;
+};
+
 /// The trial log: a CSV file with the header
 /// `trial,reward,baseline,w1..wN,z1..zN,status,<the reward's diagnostics>,detail`
 /// (for a policy that learns its period and amplitude, with `period_s,amplitude_m`, the values
@@ -35,6 +44,14 @@ namespace wpg {
 /// ends. Numbers are written in the shortest text that parses back to the same double, so every
 /// cell round-trips; commas and newlines in `detail` become semicolons. For the default
 /// CostOfTransport reward the diagnostics are `energy_j,distance_m`.
+///
+/// Two optional parts, both absent by default (a log without them is byte for byte the log of
+/// before they existed): an evaluation trial of the unperturbed w (LearnerParams::eval_every) is
+/// a row whose status is `evaluation` when it was measured (its z is zero, its baseline NaN, and
+/// its trial number the learning trial it follows), or the failure's status with a detail that
+/// starts with `evaluation:`; and, with TrialLogColumns::true_reward, the header ends in a column
+/// `true_reward` holding the true reward of w after the row (Learner::set_truth(), simulation
+/// only).
 ///
 /// The log keeps a digest of the bytes it holds (digest(): detail::Fnv1a64 of the header line and
 /// the rows, newlines included), which the Learner's checkpoint stores, so that resume() can
@@ -53,32 +70,37 @@ class TrialLog {
     std::string status;
     std::vector<double> diagnostics;
     std::string detail;
+    /// NaN in a log without the `true_reward` column.
+    double true_reward = std::numeric_limits<double>::quiet_NaN();
   };
+
+  /// The status an evaluation row has when it was measured.
+  static constexpr std::string_view kEvaluation = "evaluation";
 
   /// A log for a policy of `dimension` parameters and a reward with these diagnostics.
   /// `durable`: every row is on disk (fsync) before append() returns, and so is a new or
-  /// cut-back file and its directory entry. `timing`: with the columns period_s, amplitude_m.
+  /// cut-back file and its directory entry. `columns`: the optional columns it holds.
   TrialLog(Index dimension, std::span<const std::string_view> diagnostics, bool durable = true,
-           bool timing = false)
-      : m_header(header(dimension, diagnostics, timing)),
+           TrialLogColumns columns = {})
+      : m_header(header(dimension, diagnostics, columns)),
         m_diagnostics(diagnostics.size()),
         m_durable(durable),
-        m_timing(timing) {}
+        m_columns(columns) {}
 
   /// The header row (without its newline).
   static std::string header(Index dimension, std::span<const std::string_view> diagnostics,
-                            bool timing = false) {
+                            TrialLogColumns columns = {}) {
     std::string text = "trial,reward,baseline";
     for (const char* prefix : {",w", ",z"}) {
       for (Index i = 1; i <= dimension; ++i)
         text.append(prefix).append(std::to_string(i));
     }
-    if (timing)
+    if (columns.timing)
       text += ",period_s,amplitude_m";
     text += ",status";
     for (const std::string_view name : diagnostics)
       text.append(",").append(name);
-    return text + ",detail";
+    return text + (columns.true_reward ? ",detail,true_reward" : ",detail");
   }
   const std::string& header() const noexcept { return m_header; }
 
@@ -153,19 +175,26 @@ class TrialLog {
         detail::write_double(os, (*v)(i));
       }
     }
-    if (m_timing) {
+    if (m_columns.timing) {
       for (const double x : {r.period_s, r.amplitude_m}) {
         os << ',';
         detail::write_double(os, x);
       }
     }
-    os << ',' << to_string(r.status) << ',';
+    os << ',' << (r.evaluation && r.status == TrialStatus::ok ? kEvaluation : to_string(r.status))
+       << ',';
     for (std::size_t i = 0; i < m_diagnostics; ++i) {
       detail::write_double(os, r.diagnostics[i]);
       os << ',';
     }
+    if (r.evaluation && r.status != TrialStatus::ok)
+      os << kEvaluation << ": ";
     for (char c : r.detail)
       os.put(c == ',' || c == '\n' ? ';' : c);
+    if (m_columns.true_reward) {
+      os << ',';
+      detail::write_double(os, r.true_reward);
+    }
     os << '\n';
     if (!m_file.append(os.str()))
       detail::fail_io("cannot append to trial log", m_path);
@@ -191,13 +220,18 @@ class TrialLog {
            names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
       ++dimension;
     const std::size_t timing_at = 3 + 2 * static_cast<std::size_t>(dimension);
-    const bool timing = timing_at < names.size() && names[timing_at] == "period_s";
-    const std::size_t fixed = 5 + 2 * static_cast<std::size_t>(dimension) + (timing ? 2 : 0);
+    const TrialLogColumns columns{
+        .timing = timing_at < names.size() && names[timing_at] == "period_s",
+        .true_reward = !names.empty() && names.back() == "true_reward"};
+    const std::size_t fixed =
+        5 + 2 * static_cast<std::size_t>(dimension) + (columns.timing ? 2 : 0);
+    const std::size_t tail = columns.true_reward ? 1 : 0;  // cells after detail
     // The header of `dimension` parameters, with the names between status and detail as the
     // reward's diagnostics, and nothing else.
-    if (names.size() < fixed ||
-        header_line !=
-            header(dimension, std::span(names).subspan(fixed - 1, names.size() - fixed), timing)) {
+    if (names.size() < fixed + tail ||
+        header_line != header(dimension,
+                              std::span(names).subspan(fixed - 1, names.size() - fixed - tail),
+                              columns)) {
       throw FormatError("'" + name + "' does not start with a trial log header");
     }
     std::vector<Row> rows;
@@ -233,7 +267,7 @@ class TrialLog {
         row.w(i) = number_at(3 + static_cast<std::size_t>(i));
         row.z(i) = number_at(3 + static_cast<std::size_t>(dimension + i));
       }
-      if (timing) {
+      if (columns.timing) {
         row.period_s = number_at(timing_at);
         row.amplitude_m = number_at(timing_at + 1);
       }
@@ -241,11 +275,13 @@ class TrialLog {
       if (row.status != to_string(TrialStatus::ok) &&
           row.status != to_string(TrialStatus::rejected) &&
           row.status != to_string(TrialStatus::invalid_measurement) &&
-          row.status != to_string(TrialStatus::rig_fault))
+          row.status != to_string(TrialStatus::rig_fault) && row.status != kEvaluation)
         throw FormatError(where(fixed - 2) + ": '" + row.status + "' is not a trial status");
-      for (std::size_t i = fixed - 1; i + 1 < cells.size(); ++i)
+      for (std::size_t i = fixed - 1; i + 1 + tail < cells.size(); ++i)
         row.diagnostics.push_back(number_at(i));
-      row.detail = cells.back();
+      row.detail = cells[cells.size() - 1 - tail];
+      if (columns.true_reward)
+        row.true_reward = number_at(cells.size() - 1);
     }
     return rows;
   }
@@ -274,7 +310,7 @@ class TrialLog {
   std::string m_header;
   std::size_t m_diagnostics = 0;
   bool m_durable = true;
-  bool m_timing = false;
+  TrialLogColumns m_columns;
   detail::Fnv1a64 m_digest;
   std::filesystem::path m_path;
   detail::AppendFile m_file;
