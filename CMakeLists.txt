@@ -38,8 +38,9 @@ endif()
 
 if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   # wpg_tool: what every wpg executable shares, the generated header <wpg_tool.hpp> (its --version
-  # line: PROJECT_VERSION and the commit configured from, the exit-code contract and the checks
-  # of option values) and CLI11.
+  # line: PROJECT_VERSION and the commit configured from, the exit-code contract, the command-line
+  # parser and the checks of option values). The parser is CLI11 behind a facade compiled once in
+  # cmake/wpg_tool.cpp: the tools never include CLI11, which would compile it again in each.
   # The commit lives in one generated source, so a new commit recompiles that file alone.
   find_package(CLI11 CONFIG REQUIRED)
   set(WPG_GIT_COMMIT "unknown")
@@ -55,9 +56,9 @@ if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   endif()
   configure_file(cmake/wpg_tool.hpp.in ${PROJECT_BINARY_DIR}/generated/wpg_tool.hpp @ONLY)
   configure_file(cmake/wpg_version.cpp.in ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp @ONLY)
-  add_library(wpg_tool STATIC ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp)
+  add_library(wpg_tool STATIC ${PROJECT_BINARY_DIR}/generated/wpg_version.cpp cmake/wpg_tool.cpp)
   target_include_directories(wpg_tool PUBLIC ${PROJECT_BINARY_DIR}/generated)
-  target_link_libraries(wpg_tool PUBLIC CLI11::CLI11)
+  target_link_libraries(wpg_tool PRIVATE CLI11::CLI11 wpg_warnings)
   target_compile_features(wpg_tool PUBLIC cxx_std_20)
 endif()
 

@@ -19,8 +19,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
@@ -276,12 +274,11 @@ void fig6_fig7(const Options& o, bool want6, bool want7) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Reproduce the paper's learning results (Figs. 5-7) on MockPlate as CSV"};
-  wpg_tool::describe(app, "learning_curves",
-                     {"learning_curves --out docs/figures",
-                      "learning_curves --figure fig6 --seeds 4 --out out/learning"});
+  wpg_tool::App app{"Reproduce the paper's learning results (Figs. 5-7) on MockPlate as CSV"};
+  app.describe("learning_curves", {"learning_curves --out docs/figures",
+                                   "learning_curves --figure fig6 --seeds 4 --out out/learning"});
   app.add_option("--figure", o.figure, "fig5, fig6, fig7 or all")
-      ->check(CLI::IsMember({"fig5", "fig6", "fig7", "all"}))
+      ->check(wpg_tool::one_of({"fig5", "fig6", "fig7", "all"}))
       ->capture_default_str();
   app.add_option("--seeds", o.seeds, "runs per curve (seeds 1..N)")
       ->check(wpg_tool::whole<std::uint64_t>(2, 1000))
@@ -312,8 +309,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   try {
     fs::create_directories(o.out);

@@ -10,8 +10,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -44,14 +42,14 @@ std::vector<double> spin_down(wpg::Medium medium, double& dt_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write the MockPlate analogues of paper Figs. 2 and 8 as CSV"};
-  wpg_tool::describe(app, "mock_plate_figures", {"mock_plate_figures --out docs/figures"});
+  wpg_tool::App app{"Write the MockPlate analogues of paper Figs. 2 and 8 as CSV"};
+  app.describe("mock_plate_figures", {"mock_plate_figures --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
 
   // Fig. 2: spin-down, no heaving.

@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
@@ -142,15 +140,15 @@ void print_one_flap_statistics(const wpg::SymmetricStroke& stroke, const char* n
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Nelder-Mead search for the MockPlate's most efficient SymmetricStroke"};
-  wpg_tool::describe(app, "mock_plate_optimum",
-                     {"mock_plate_optimum --out docs/figures/mock_plate_optimum.csv"});
+  wpg_tool::App app{"Nelder-Mead search for the MockPlate's most efficient SymmetricStroke"};
+  app.describe("mock_plate_optimum",
+               {"mock_plate_optimum --out docs/figures/mock_plate_optimum.csv"});
   std::string out = "docs/figures/mock_plate_optimum.csv";
   app.add_option("--out", out, "CSV to write")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
 
   const wpg::SymmetricStroke stroke;

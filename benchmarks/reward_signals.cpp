@@ -12,8 +12,6 @@
 #include <numbers>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/core/random.hpp>
 #include <wpg/reward/cost_of_transport.hpp>
@@ -104,14 +102,14 @@ bool write_response(const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write the CSV behind docs/figures/reward_signals.png"};
-  wpg_tool::describe(app, "reward_signals", {"reward_signals --out docs/figures"});
+  wpg_tool::App app{"Write the CSV behind docs/figures/reward_signals.png"};
+  app.describe("reward_signals", {"reward_signals --out docs/figures"});
   std::string out = "docs/figures";
   app.add_option("--out", out, "output directory")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   if (!write_signals(out + "/reward_signals.csv") ||
       !write_response(out + "/reward_filter_response.csv")) {

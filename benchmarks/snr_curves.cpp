@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
@@ -33,14 +31,13 @@ struct DiagonalBowl {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  wpg_tool::App app{
       "wpg-snr-curves: the SNR of the WP update against the sampling magnitude (paper Fig. 4), as "
       "CSV"};
-  wpg_tool::describe(
-      app, "wpg-snr-curves",
-      {"wpg-snr-curves --csv docs/figures/snr_vs_magnitude.csv",
-       "wpg-snr-curves --samplers shell --noise-vars 0,0.26 --samples 20000",
-       "wpg-snr-curves --dim 5 --hessian 2,2,2,2,8 --point 1,1,0,0,0 --csv out.csv"});
+  app.describe("wpg-snr-curves",
+               {"wpg-snr-curves --csv docs/figures/snr_vs_magnitude.csv",
+                "wpg-snr-curves --samplers shell --noise-vars 0,0.26 --samples 20000",
+                "wpg-snr-curves --dim 5 --hessian 2,2,2,2,8 --point 1,1,0,0,0 --csv out.csv"});
   std::vector<std::string> samplers{"shell", "gaussian"};
   int dim = 2;
   std::vector<double> noise_vars{0.0, 0.13, 0.26, 0.39, 0.52, 0.65};
@@ -56,7 +53,7 @@ int main(int argc, char** argv) {
   std::string csv;
   app.add_option("--samplers", samplers, "Distributions to sweep: shell, gaussian")
       ->delimiter(',')
-      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->check(wpg_tool::one_of({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--dim", dim, "Number of parameters N (>= 2)")
       ->check(wpg_tool::whole(2, 1000))
@@ -99,8 +96,8 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv, "Output CSV file")->check(wpg_tool::path())->default_str("stdout");
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
 
   try {

@@ -20,8 +20,6 @@
 #include <utility>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -100,11 +98,10 @@ Parameters preset(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Write the waveforms of wpg::SymmetricStroke as CSV (docs/guide.md, README)"};
-  wpg_tool::describe(
-      app, "stroke_waveforms",
-      {"stroke_waveforms --out docs/figures",
-       "stroke_waveforms --log out/demo/log.csv --trials 0,25,400 --csv strokes.csv"});
+  wpg_tool::App app{"Write the waveforms of wpg::SymmetricStroke as CSV (docs/guide.md, README)"};
+  app.describe("stroke_waveforms",
+               {"stroke_waveforms --out docs/figures",
+                "stroke_waveforms --log out/demo/log.csv --trials 0,25,400 --csv strokes.csv"});
   std::string out;
   std::vector<double> example{0.45, 0.9, 1.0, 0.7, 0.25};
   std::string log, csv, init = "square";
@@ -121,7 +118,7 @@ int main(int argc, char** argv) {
       ->delimiter(',')
       ->check(wpg_tool::whole<std::uint64_t>(0));
   app.add_option("--init", init, "with --log: the stroke of trial 0 (wpg-learn's --init)")
-      ->check(CLI::IsMember({"square", "sine", "triangle"}))
+      ->check(wpg_tool::one_of({"square", "sine", "triangle"}))
       ->capture_default_str();
   app.add_option("--csv", csv, "with --log: the CSV file to write")->check(wpg_tool::path());
   app.add_option("--amplitude", params.amplitude_m, "peak heave A [m]")
@@ -132,8 +129,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   if (out.empty() == log.empty() || log.empty() != csv.empty() || log.empty() != trials.empty()) {
     std::cerr << "stroke_waveforms: give either --out DIR or --log LOG --trials LIST --csv FILE\n";

@@ -1,4 +1,4 @@
-# Every executable links wpg_tool: CLI11 and <wpg_tool.hpp> (--version, exit codes).
+# Every executable links wpg_tool: <wpg_tool.hpp> (the flag parser, --version, exit codes).
 add_executable(wpg-quadratic quadratic.cpp)
 target_link_libraries(wpg-quadratic PRIVATE wpg::wpg wpg_warnings wpg_tool)
 

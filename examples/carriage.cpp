@@ -8,25 +8,23 @@
 #include <iostream>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "carriage_rig.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  wpg_tool::App app{
       "wpg-carriage: learns the paper's stroke on the simulated towing carriage of "
       "carriage_rig.hpp (200 one-flap trials); run it again on DIR to continue."};
-  wpg_tool::describe(app, "wpg-carriage", {"wpg-carriage", "wpg-carriage out/carriage2"});
+  app.describe("wpg-carriage", {"wpg-carriage", "wpg-carriage out/carriage2"});
   std::string dir_name = "out/carriage";
   app.add_option("DIR", dir_name, "directory of the trial log and the checkpoint")
       ->check(wpg_tool::path())
       ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   const std::filesystem::path dir = dir_name;
   try {

@@ -6,8 +6,6 @@
 #include <iostream>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
@@ -39,10 +37,11 @@ int run(Sampler sampler, double learning_rate, double noise_sd, int trials, std:
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"wpg-quadratic: weight perturbation on a noisy 5-D quadratic bowl; CSV on stdout."};
-  wpg_tool::describe(app, "wpg-quadratic",
-                     {"wpg-quadratic > quadratic.csv",
-                      "wpg-quadratic --sampler gaussian --noise 0.1 --trials 500 > gaussian.csv"});
+  wpg_tool::App app{
+      "wpg-quadratic: weight perturbation on a noisy 5-D quadratic bowl; CSV on stdout."};
+  app.describe("wpg-quadratic",
+               {"wpg-quadratic > quadratic.csv",
+                "wpg-quadratic --sampler gaussian --noise 0.1 --trials 500 > gaussian.csv"});
   std::string sampler = "shell";
   double magnitude = 0.2;
   double learning_rate = 0.5;
@@ -50,7 +49,7 @@ int main(int argc, char** argv) {
   int trials = 2000;
   std::uint64_t seed = 1;
   app.add_option("--sampler", sampler, "shell or gaussian")
-      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->check(wpg_tool::one_of({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--magnitude", magnitude, "RMS norm of z: the shell radius, or sigma*sqrt(5)")
       ->check(wpg_tool::positive())
@@ -69,8 +68,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   try {
     if (sampler == "shell")

@@ -22,8 +22,6 @@
 #include <unistd.h>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
@@ -478,26 +476,26 @@ void check(Options& o, bool sigma_given) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  wpg_tool::App app{
       "wpg-learn: learn the heaving plate's stroke by weight perturbation (shell "
       "sampling, one-flap online trials by default)."};
-  wpg_tool::describe(app, "wpg-learn",
-                     {"wpg-learn --log out/learn/log.csv --plot out/learn",
-                      "wpg-learn --log out/learn/log.csv --trials 800 --resume",
-                      "wpg-learn --sampler gaussian --periods-per-trial 3 --settling-periods 12 "
-                      "--log out/episodic/log.csv",
-                      "wpg-learn --rig tcp://127.0.0.1:5555 --log out/rig/log.csv"});
+  app.describe("wpg-learn",
+               {"wpg-learn --log out/learn/log.csv --plot out/learn",
+                "wpg-learn --log out/learn/log.csv --trials 800 --resume",
+                "wpg-learn --sampler gaussian --periods-per-trial 3 --settling-periods 12 "
+                "--log out/episodic/log.csv",
+                "wpg-learn --rig tcp://127.0.0.1:5555 --log out/rig/log.csv"});
   Options o;
   app.add_option("--rig", o.rig,
                  "mock (the simulated plate), tcp://HOST:PORT or serial:PATH[@BAUD]")
       ->capture_default_str();
   app.add_option("--sampler", o.sampler, "perturbation distribution")
-      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->check(wpg_tool::one_of({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--radius", o.radius, "shell radius, as a fraction of |w|")
       ->check(wpg_tool::positive())
       ->capture_default_str();
-  const CLI::Option* sigma =
+  const wpg_tool::Option* sigma =
       app.add_option("--sigma", o.sigma,
                      "with --sampler gaussian: sigma per component, as a fraction of |w|; the "
                      "default gives the shell's RMS magnitude")
@@ -555,8 +553,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     check(o, sigma->count() > 0);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "wpg-learn: %s\n", e.what());
     return 2;

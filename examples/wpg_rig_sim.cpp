@@ -12,8 +12,6 @@
 #include <exception>
 #include <string>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/driver.hpp>
 
@@ -28,10 +26,10 @@ extern "C" void on_signal(int) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"wpg-rig-sim: emulates the heaving plate's controller (rig protocol v" +
-               std::to_string(wpg::protocol::kVersion) + ") with a MockPlate behind it."};
-  wpg_tool::describe(
-      app, "wpg-rig-sim",
+  wpg_tool::App app{"wpg-rig-sim: emulates the heaving plate's controller (rig protocol v" +
+                    std::to_string(wpg::protocol::kVersion) + ") with a MockPlate behind it."};
+  app.describe(
+      "wpg-rig-sim",
       {"wpg-rig-sim --listen tcp://127.0.0.1:5555   # then: wpg-learn --rig tcp://127.0.0.1:5555",
        "wpg-rig-sim --listen pty --realtime         # prints the serial:PATH to pass as --rig",
        "wpg-rig-sim --listen tcp://127.0.0.1:0 --drop-rate 0.01 --fault-after 300"});
@@ -96,8 +94,8 @@ int main(int argc, char** argv) {
     }
     p.plate = wpg::MockPlateParams{.seed = seed};
     p.validate();
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   } catch (const wpg::InvalidArgument& e) {
     std::fprintf(stderr, "wpg-rig-sim: %s\n", e.what());
     return 2;
