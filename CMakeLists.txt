@@ -5,6 +5,9 @@ project(wpg VERSION 0.1.0 DESCRIPTION "Model-free policy-gradient learning on ph
 # Tests, benchmarks and examples are built only when wpg is the main project.
 option(WPG_BUILD_TESTS "Build the wpg test suite" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_BENCHMARKS "Build the wpg benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(WPG_BUILD_MICROBENCHMARKS
+       "With the benchmarks: also the Google Benchmark programs bench_* (no test runs them)"
+       ${WPG_BUILD_BENCHMARKS})
 option(WPG_BUILD_EXAMPLES "Build the wpg examples and executables" ${PROJECT_IS_TOP_LEVEL})
 option(WPG_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see scripts/run-fuzz.sh)" OFF)
 option(WPG_INSTALL "Generate the install rules of wpg" ${PROJECT_IS_TOP_LEVEL})

@@ -1,18 +1,22 @@
-find_package(benchmark REQUIRED)
-
-# Google Benchmark microbenchmarks: benchmarks/bench_<component>.cpp.
-file(GLOB WPG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
-foreach(source IN LISTS WPG_BENCH_SOURCES)
-  get_filename_component(name ${source} NAME_WE)
-  add_executable(${name} ${source})
-  target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings benchmark::benchmark_main
-                                        Threads::Threads)
-endforeach()
-# bench_mock_plate counts allocations per flap (tests/support/allocation_counter.hpp).
-target_sources(bench_mock_plate PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+# The Google Benchmark programs (benchmarks/run_*.sh run them from the release build). The dev
+# preset, the README's test command, leaves them out: no test runs them, and .ci/run builds them
+# on its own.
+if(WPG_BUILD_MICROBENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB WPG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+  foreach(source IN LISTS WPG_BENCH_SOURCES)
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} ${source})
+    target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings benchmark::benchmark_main
+                                          Threads::Threads)
+  endforeach()
+  # bench_mock_plate counts allocations per flap (tests/support/allocation_counter.hpp).
+  target_sources(bench_mock_plate
+                 PRIVATE ${PROJECT_SOURCE_DIR}/tests/support/allocation_counter.cpp)
+endif()
 
 # MockPlate tools: the figures of docs/mock-plate.md and the optimum search. Every tool links
-# wpg_tool: CLI11 and <wpg_tool.hpp> (--version, exit codes).
+# wpg_tool: <wpg_tool.hpp> (the flag parser, --version, exit codes).
 foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum)
   add_executable(${tool} ${tool}.cpp)
   target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings wpg_tool)
