@@ -12,14 +12,12 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
 
 int main(int argc, char** argv) {
-  CLI::App app{"mock_plate_serve: one MockPlate answering one-flap trials on stdin/stdout"};
-  wpg_tool::describe(app, "mock_plate_serve", {"echo '1 1 1 1 1' | mock_plate_serve --seed 3"});
+  wpg_tool::App app{"mock_plate_serve: one MockPlate answering one-flap trials on stdin/stdout"};
+  app.describe("mock_plate_serve", {"echo '1 1 1 1 1' | mock_plate_serve --seed 3"});
   std::uint64_t seed = 1;
   double noise_scale = 1.0;
   app.add_option("--seed", seed, "the plate's seed, as wpg-learn --seed N seeds it")

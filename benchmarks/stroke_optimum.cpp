@@ -14,8 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "progress.hpp"
 #include "wpg_tool.hpp"
 #include <wpg/wpg.hpp>
@@ -120,15 +118,14 @@ Result best_of(const std::string& name, const P& policy) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Nelder-Mead search for the best stroke of each parameterisation on MockPlate"};
-  wpg_tool::describe(app, "stroke_optimum",
-                     {"stroke_optimum --out docs/figures/stroke_optimum.csv"});
+  wpg_tool::App app{"Nelder-Mead search for the best stroke of each parameterisation on MockPlate"};
+  app.describe("stroke_optimum", {"stroke_optimum --out docs/figures/stroke_optimum.csv"});
   std::string out = "docs/figures/stroke_optimum.csv";
   app.add_option("--out", out, "CSV to write")->check(wpg_tool::path())->capture_default_str();
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   }
   std::ofstream csv(out);
   if (!csv) {

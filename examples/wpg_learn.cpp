@@ -23,8 +23,6 @@
 #include <unistd.h>
 #include <vector>
 
-#include <CLI/CLI.hpp>
-
 #include "wpg_tool.hpp"
 #include <wpg/driver.hpp>
 #include <wpg/wpg.hpp>
@@ -727,28 +725,28 @@ void check(Options& o, bool sigma_given, bool init_given, bool rate_given) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  wpg_tool::App app{
       "wpg-learn: learn the heaving plate's stroke by weight perturbation (shell "
       "sampling, one-flap online trials by default)."};
-  wpg_tool::describe(app, "wpg-learn",
-                     {"wpg-learn --log out/learn/log.csv --plot out/learn",
-                      "wpg-learn --log out/learn/log.csv --trials 800 --resume",
-                      "wpg-learn --sampler gaussian --periods-per-trial 3 --settling-periods 12 "
-                      "--log out/episodic/log.csv",
-                      "wpg-learn --rig tcp://127.0.0.1:5555 --log out/rig/log.csv"});
+  app.describe("wpg-learn",
+               {"wpg-learn --log out/learn/log.csv --plot out/learn",
+                "wpg-learn --log out/learn/log.csv --trials 800 --resume",
+                "wpg-learn --sampler gaussian --periods-per-trial 3 --settling-periods 12 "
+                "--log out/episodic/log.csv",
+                "wpg-learn --rig tcp://127.0.0.1:5555 --log out/rig/log.csv"});
   Options o;
   app.add_option("--rig", o.rig,
                  "mock (the simulated plate), tcp://HOST:PORT or serial:PATH[@BAUD]")
       ->capture_default_str();
   app.add_option("--sampler", o.sampler, "perturbation distribution")
-      ->check(CLI::IsMember({"shell", "gaussian"}))
+      ->check(wpg_tool::one_of({"shell", "gaussian"}))
       ->capture_default_str();
   app.add_option("--radius", o.radius_text,
                  "shell radius, as a fraction of |w|, or auto: tuned online towards the "
                  "SNR-optimal radius from the measured noise and curvature (turns "
                  "--normalize-reward on)")
       ->capture_default_str();
-  const CLI::Option* radius_init =
+  const wpg_tool::Option* radius_init =
       app.add_option("--radius-init", o.radius_init,
                      "with --radius auto: the initial radius, as a fraction of |w|")
           ->check(wpg_tool::positive())
@@ -757,13 +755,13 @@ int main(int argc, char** argv) {
                "divide the step by a running RMS of (J - b), so that scaling the reward changes "
                "nothing; --learning-rate then defaults to " +
                    wpg::detail::to_text(wpg::StrokeLearningParams{}.normalized_learning_rate));
-  const CLI::Option* sigma =
+  const wpg_tool::Option* sigma =
       app.add_option("--sigma", o.sigma,
                      "with --sampler gaussian: sigma per component, as a fraction of |w|; the "
                      "default gives the shell's RMS magnitude")
           ->check(wpg_tool::positive())
           ->default_str("radius/sqrt(5)");
-  const CLI::Option* learning_rate =
+  const wpg_tool::Option* learning_rate =
       app.add_option("--learning-rate", o.learning_rate, "eta in dw = eta (J - b) z")
           ->check(wpg_tool::positive())
           ->capture_default_str();
@@ -843,8 +841,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     check(o, sigma->count() > 0, radius_init->count() > 0, learning_rate->count() > 0);
-  } catch (const CLI::ParseError& e) {
-    return wpg_tool::exit_code(app, e);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "wpg-learn: %s\n", e.what());
     return 2;
