@@ -17,7 +17,7 @@
 
 int main(int argc, char** argv) {
   wpg_tool::App app{"mock_plate_serve: one MockPlate answering one-flap trials on stdin/stdout"};
-  app.describe("mock_plate_serve", {"echo '1 1 1 1 1' | mock_plate_serve --seed 3"});
+  app.describe("mock_plate_serve", {"mock_plate_serve --seed 3 < strokes.txt"});
   std::uint64_t seed = 1;
   double noise_scale = 1.0;
   app.add_option("--seed", seed, "the plate's seed, as wpg-learn --seed N seeds it")
@@ -26,7 +26,11 @@ int main(int argc, char** argv) {
   app.add_option("--mock-noise-scale", noise_scale, "as wpg-learn --mock-noise-scale")
       ->check(wpg_tool::non_negative())
       ->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const wpg_tool::Exit& e) {
+    return e.code;
+  }
   const wpg::MockPlateParams params{.seed = seed, .noise_scale = noise_scale};
   wpg::MockPlate plate(params);
   const wpg::SymmetricStroke stroke({.amplitude_m = 0.03, .period_s = 1.0});

@@ -100,16 +100,10 @@ void App::parse(int argc, char** argv) {
   }
 }
 
-namespace {
-
-/// A check that every value of an option is a finite number for which `ok` holds, in the syntax
-/// of strtod. Anything else (not a number, NaN, an infinity, a value beyond a double's range such
-/// as 1e400) is refused with "expected `expected`, got 'TEXT'", after the option's name that
-/// CLI11 prints; the value is quoted as typed, so the message stays short.
-template <class Ok>
-Check real(const std::string& description, const std::string& expected, Ok ok) {
+Check real(const std::string& description, const std::string& expected,
+           std::function<bool(double)> ok) {
   return Check(
-      [expected, ok](std::string& text) -> std::string {
+      [expected, ok = std::move(ok)](std::string& text) -> std::string {
         char* end = nullptr;
         const double value = text.empty() || std::isspace(static_cast<unsigned char>(text[0]))
                                  ? std::nan("")
@@ -119,8 +113,6 @@ Check real(const std::string& description, const std::string& expected, Ok ok) {
       },
       description);
 }
-
-}  // namespace
 
 Check positive() {
   return real("POSITIVE", "a finite number > 0", [](double v) { return v > 0.0; });

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <spawn.h>
 #include <sstream>
@@ -20,7 +21,9 @@
 #include <sys/wait.h>
 #include <system_error>
 #include <tuple>
+#include <type_traits>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "wpg_tool.hpp"
@@ -419,9 +422,66 @@ void plot(const Options& o, const P& stroke, const typename P::Parameters& w0,
 constexpr double kMinAutoRadius = 0.002;
 constexpr double kMaxAutoRadius = 0.5;
 
-template <class Rig, class P, class Optimizer>
+/// Any of wpg-learn's optimisers (shell or Gaussian sampling, with or without a baseline, the
+/// SNR-tuned radius) as one type of the AskTellOptimizer concept, so that the Learner is compiled
+/// once per rig and policy rather than once per combination: about 60 instantiations were 80 s
+/// of CPU for this file alone. One virtual call per ask and tell; nothing allocates but a copy.
+template <class Vector>
+class AnyOptimizer {
+ public:
+  template <wpg::AskTellOptimizer O>
+  AnyOptimizer(O optimizer)  // NOLINT(google-explicit-constructor): wraps any optimiser
+      : m_model(std::make_unique<Model<O>>(std::move(optimizer))) {}
+  AnyOptimizer(const AnyOptimizer& other) : m_model(other.m_model->clone()) {}
+  AnyOptimizer& operator=(const AnyOptimizer& other) {
+    m_model = other.m_model->clone();
+    return *this;
+  }
+  AnyOptimizer(AnyOptimizer&&) noexcept = default;
+  AnyOptimizer& operator=(AnyOptimizer&&) noexcept = default;
+  ~AnyOptimizer() = default;
+
+  const Vector& ask(wpg::Rng& rng) { return m_model->ask(rng); }
+  bool try_tell(double value) { return m_model->try_tell(value); }
+  void discard() { m_model->discard(); }
+  double last_baseline() const { return m_model->last_baseline(); }
+  const Vector& parameters() const { return m_model->parameters(); }
+  void save(std::ostream& os) const { m_model->save(os); }
+  void load(std::istream& is) { m_model->load(is); }
+
+ private:
+  struct Concept {
+    virtual ~Concept() = default;
+    virtual std::unique_ptr<Concept> clone() const = 0;
+    virtual const Vector& ask(wpg::Rng& rng) = 0;
+    virtual bool try_tell(double value) = 0;
+    virtual void discard() = 0;
+    virtual double last_baseline() const = 0;
+    virtual const Vector& parameters() const = 0;
+    virtual void save(std::ostream& os) const = 0;
+    virtual void load(std::istream& is) = 0;
+  };
+  template <class O>
+  struct Model final : Concept {
+    static_assert(std::is_same_v<
+                  std::remove_cvref_t<decltype(std::declval<const O&>().parameters())>, Vector>);
+    explicit Model(O o) : optimizer(std::move(o)) {}
+    std::unique_ptr<Concept> clone() const override { return std::make_unique<Model>(*this); }
+    const Vector& ask(wpg::Rng& rng) override { return optimizer.ask(rng); }
+    bool try_tell(double value) override { return optimizer.try_tell(value); }
+    void discard() override { optimizer.discard(); }
+    double last_baseline() const override { return optimizer.last_baseline(); }
+    const Vector& parameters() const override { return optimizer.parameters(); }
+    void save(std::ostream& os) const override { optimizer.save(os); }
+    void load(std::istream& is) override { optimizer.load(is); }
+    O optimizer;
+  };
+  std::unique_ptr<Concept> m_model;
+};
+
+template <class Rig, class P>
 int learn(Rig& rig, const Options& o, const P& stroke, const typename P::Parameters& w0,
-          Optimizer optimizer) {
+          AnyOptimizer<typename P::Parameters> optimizer) {
   wpg::Learner learner(rig, stroke, std::move(optimizer),
                        {.trials = o.trials,
                         .periods_per_trial = o.periods_per_trial,
@@ -821,8 +881,8 @@ int main(int argc, char** argv) {
                  "--amplitude)");
   app.add_option("--trace-decay", o.trace_decay,
                  "gamma of the eligibility trace e <- gamma e + z, dw = eta (J - b) e (0: none)")
-      ->check(wpg_tool::detail::real("DECAY", "a number in [0, 1)",
-                                     [](double v) { return v >= 0.0 && v < 1.0; }))
+      ->check(wpg_tool::real("DECAY", "a number in [0, 1)",
+                             [](double v) { return v >= 0.0 && v < 1.0; }))
       ->capture_default_str();
   app.add_flag("--quiet", o.quiet, "no progress display");
   app.add_option("--mock-noise-scale", o.mock_noise_scale,

@@ -89,7 +89,7 @@ endif()
 # value, 1 for a runtime error.
 set(tools)
 foreach(tool IN ITEMS wpg-learn wpg-rig-sim wpg-snr-curves wpg-quadratic wpg-carriage
-                      mock_plate_optimum mock_plate_figures learning_curves reward_signals
+                      mock_plate_optimum mock_plate_figures mock_plate_serve learning_curves reward_signals
                       stroke_waveforms stroke_optimum)
   if(TARGET ${tool})
     list(APPEND tools $<TARGET_FILE:${tool}>)
