@@ -28,32 +28,16 @@ namespace wpg {
 ///   the triangle wave (2 / pi) asin(sin(2 pi t / T)), whose corners s < 1 rounds off.
 /// A value type and a PeriodicWaveform; the peaks of |z|, |z'| and |z''| are computed once, at
 /// construction, by detail::smooth_peak() (exact to rounding).
-class BaseWaveform {
+class BaseWaveform : public detail::SmoothWaveform<BaseWaveform> {
  public:
   static constexpr double kSquareSharpness = 2.5;
   static constexpr double kTriangleSharpness = 0.98;
 
   /// The waveform of weights (a, b, c) = w of the square, the sine and the triangle, over
   /// `period_s`.
-  BaseWaveform(double period_s, const Vector<3>& w) : m_period(period_s), m_w(w) {
-    for (int d = 0; d < 3; ++d) {
-      m_peaks[d] =
-          detail::smooth_peak([&](double t) { return derivative(t, d); },
-                              [&](double t) { return derivative(t, d + 1); }, m_period, kCells);
-    }
+  BaseWaveform(double period_s, const Vector<3>& w) : SmoothWaveform(period_s), m_w(w) {
+    find_peaks(kCells);
   }
-
-  double operator()(double t) const noexcept { return derivative(t, 0); }
-  double velocity(double t) const noexcept { return derivative(t, 1); }
-  double acceleration(double t) const noexcept { return derivative(t, 2); }
-
-  double period() const noexcept { return m_period; }
-  /// Exact peak |z| [m].
-  double amplitude() const noexcept { return m_peaks[0]; }
-  /// Exact peak |z'| [m/s].
-  double peak_velocity() const noexcept { return m_peaks[1]; }
-  /// Exact peak |z''| [m/s^2].
-  double peak_acceleration() const noexcept { return m_peaks[2]; }
 
   /// The weights (a, b, c) [m].
   const Vector<3>& weights() const noexcept { return m_w; }
@@ -61,12 +45,13 @@ class BaseWaveform {
   /// Scales z by s (its peaks by |s|).
   BaseWaveform& operator*=(double s) noexcept {
     m_w *= s;
-    for (double& peak : m_peaks)
-      peak *= std::abs(s);
+    scale_peaks(s);
     return *this;
   }
 
  private:
+  friend class detail::SmoothWaveform<BaseWaveform>;
+
   /// Cells per half period for detail::smooth_peak(): the triangle's rounded corner, the
   /// narrowest feature, spans about T/30.
   static constexpr int kCells = 512;
@@ -102,9 +87,7 @@ class BaseWaveform {
     }
   }
 
-  double m_period;
   Vector<3> m_w;
-  double m_peaks[3] = {};
 };
 
 /// The sum of base waveforms of paper sec. 6.1 ("shown to learn well, but ... too

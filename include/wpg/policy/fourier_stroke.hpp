@@ -20,37 +20,20 @@ namespace wpg {
 /// |z'| and |z''| are computed once, at construction, by detail::smooth_peak() (bisected roots of
 /// the next derivative: exact to rounding).
 template <int K = Dynamic>
-class FourierWaveform {
+class FourierWaveform : public detail::SmoothWaveform<FourierWaveform<K>> {
  public:
   using Coefficients = Vector<K>;
 
   /// The waveform of coefficients `c` (c_1 of the fundamental first) and period `period_s`.
-  FourierWaveform(double period_s, Coefficients c) : m_period(period_s), m_c(std::move(c)) {
-    const int cells = 16 * (2 * static_cast<int>(m_c.size()) - 1);
-    for (int d = 0; d < 3; ++d) {
-      m_peaks[d] =
-          detail::smooth_peak([&](double t) { return derivative(t, d); },
-                              [&](double t) { return derivative(t, d + 1); }, m_period, cells);
-    }
+  FourierWaveform(double period_s, Coefficients c)
+      : detail::SmoothWaveform<FourierWaveform>(period_s), m_c(std::move(c)) {
+    this->find_peaks(16 * (2 * static_cast<int>(m_c.size()) - 1));
   }
-
-  double operator()(double t) const noexcept { return derivative(t, 0); }
-  double velocity(double t) const noexcept { return derivative(t, 1); }
-  double acceleration(double t) const noexcept { return derivative(t, 2); }
-
-  double period() const noexcept { return m_period; }
-  /// Exact peak |z| [m].
-  double amplitude() const noexcept { return m_peaks[0]; }
-  /// Exact peak |z'| [m/s].
-  double peak_velocity() const noexcept { return m_peaks[1]; }
-  /// Exact peak |z''| [m/s^2].
-  double peak_acceleration() const noexcept { return m_peaks[2]; }
 
   /// Scales z by s (its peaks by |s|).
   FourierWaveform& operator*=(double s) noexcept {
     m_c *= s;
-    for (double& peak : m_peaks)
-      peak *= std::abs(s);
+    this->scale_peaks(s);
     return *this;
   }
 
@@ -58,9 +41,11 @@ class FourierWaveform {
   const Coefficients& coefficients() const noexcept { return m_c; }
 
  private:
+  friend class detail::SmoothWaveform<FourierWaveform>;
+
   /// The d-th time derivative, d = 0..3.
   double derivative(double t, int d) const noexcept {
-    const double omega = 2.0 * std::numbers::pi / m_period;
+    const double omega = 2.0 * std::numbers::pi / this->m_period;
     double sum = 0.0;
     for (Index k = 0; k < m_c.size(); ++k) {
       const double n = static_cast<double>(2 * k + 1) * omega;
@@ -71,9 +56,7 @@ class FourierWaveform {
     return sum;
   }
 
-  double m_period;
   Coefficients m_c;
-  double m_peaks[3] = {};
 };
 
 /// A Fourier-series stroke of K odd harmonics (paper sec. 6.1: "ruled out due to the difficulty

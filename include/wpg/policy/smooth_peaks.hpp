@@ -1,6 +1,6 @@
 /// @file
-/// @brief The exact peaks of a smooth half-wave-symmetric waveform given in closed form, for the
-/// policies whose waveforms are not splines (FourierStroke, BaseWaveformStroke).
+/// @brief The exact peaks of a smooth half-wave-symmetric waveform given in closed form, and the
+/// SmoothWaveform base of the waveforms that are not splines (FourierStroke, BaseWaveformStroke).
 #pragma once
 
 #include <algorithm>
@@ -52,5 +52,48 @@ double smooth_peak(const G& g, const DG& dg, double period, int cells) {
   }
   return peak;
 }
+
+/// What the closed-form waveforms (FourierWaveform, BaseWaveform) share: z(t) and its first two
+/// derivatives from Derived's `derivative(t, d)`, d = 0..3, and their exact peaks, found once by
+/// smooth_peak() and scaled with z. Derived calls find_peaks() once its coefficients are set.
+template <class Derived>
+class SmoothWaveform {
+ public:
+  double operator()(double t) const noexcept { return self().derivative(t, 0); }
+  double velocity(double t) const noexcept { return self().derivative(t, 1); }
+  double acceleration(double t) const noexcept { return self().derivative(t, 2); }
+
+  double period() const noexcept { return m_period; }
+  /// Exact peak |z| [m].
+  double amplitude() const noexcept { return m_peaks[0]; }
+  /// Exact peak |z'| [m/s].
+  double peak_velocity() const noexcept { return m_peaks[1]; }
+  /// Exact peak |z''| [m/s^2].
+  double peak_acceleration() const noexcept { return m_peaks[2]; }
+
+ protected:
+  explicit SmoothWaveform(double period_s) noexcept : m_period(period_s) {}
+
+  /// The peaks of z, z' and z'' by smooth_peak() with `cells` cells per half period.
+  void find_peaks(int cells) {
+    for (int d = 0; d < 3; ++d) {
+      m_peaks[d] =
+          smooth_peak([&](double t) { return self().derivative(t, d); },
+                      [&](double t) { return self().derivative(t, d + 1); }, m_period, cells);
+    }
+  }
+
+  /// The peaks of z scaled by s.
+  void scale_peaks(double s) noexcept {
+    for (double& peak : m_peaks)
+      peak *= std::abs(s);
+  }
+
+  double m_period;
+
+ private:
+  const Derived& self() const noexcept { return static_cast<const Derived&>(*this); }
+  double m_peaks[3] = {};
+};
 
 }  // namespace wpg::detail
