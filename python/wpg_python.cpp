@@ -1,7 +1,8 @@
 // The Python module wpg._wpg (docs/python.md): wpg's public API with numpy arrays in and out, one
 // translation unit so that it stays cheap to compile. Three adapters are the binding's own:
 // - AnyWeightPerturbation: WeightPerturbation over a dynamic dimension with the sampler and the
-//   baseline chosen at run time (a variant of the 16 combinations), an AskTellOptimizer;
+//   baseline chosen at run time (through HeldSampler and HeldBaseline, so that WeightPerturbation
+//   is compiled twice, not for each of the 16 combinations), an AskTellOptimizer;
 // - PythonRig: any Python object with info(), run(setpoints, request, record) and stop() as a
 //   RigInterface;
 // - monte_carlo with a Python cost that takes a whole batch of points as one (M, N) array.
@@ -76,42 +77,80 @@ AnyBaseline any_baseline(const py::handle& object) {
                                         "MovingAverageBaseline or an EvaluatedBaseline");
 }
 
-template <class... V>
-struct Concat;
-template <class... A>
-struct Concat<std::variant<A...>> {
-  using type = std::variant<A...>;
-};
-template <class... A, class... B, class... Rest>
-struct Concat<std::variant<A...>, std::variant<B...>, Rest...> {
-  using type = typename Concat<std::variant<A..., B...>, Rest...>::type;
+/// A std::variant of samplers or of baselines as one model of their concept: every call goes to
+/// the alternative held, so the draws, values and saved text are exactly that alternative's.
+/// WeightPerturbation is then compiled for one sampler type and two baseline types instead of
+/// every combination.
+template <class Variant>
+struct Held {
+  Variant held;
+
+  template <class F>
+  decltype(auto) visit(F&& f) {
+    return std::visit(std::forward<F>(f), held);
+  }
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    return std::visit(std::forward<F>(f), held);
+  }
+  void save(std::ostream& os) const {
+    visit([&](const auto& x) { x.save(os); });
+  }
+  void load(std::istream& is) {
+    visit([&](auto& x) { x.load(is); });
+  }
 };
 
-/// Every WeightPerturbation<S, B> for S in the samplers and B in the baselines, in one variant.
-template <class Samplers, class Baselines>
-struct EveryWeightPerturbation;
-template <class... S, class... B>
-struct EveryWeightPerturbation<std::variant<S...>, std::variant<B...>> {
-  template <class One>
-  using Row = std::variant<wpg::WeightPerturbation<One, B>...>;
-  using type = typename Concat<Row<S>...>::type;
+/// Any of AnySampler's samplers as a wpg::Sampler over a dynamic dimension.
+struct HeldSampler : Held<AnySampler> {
+  static constexpr int Dim = wpg::Dynamic;
+  wpg::Index dim() const {
+    return visit([](const auto& s) { return s.dim(); });
+  }
+  double component_variance() const {
+    return visit([](const auto& s) { return s.component_variance(); });
+  }
+  void draw(wpg::Rng& rng, VectorXd& out) {
+    visit([&](auto& s) { s.draw(rng, out); });
+  }
 };
+static_assert(wpg::Sampler<HeldSampler>);
+
+/// The baselines that do not evaluate the centre (all but EvaluatedBaseline) as one
+/// wpg::Baseline.
+struct HeldBaseline
+    : Held<std::variant<wpg::NoBaseline, wpg::ConstantBaseline, wpg::MovingAverageBaseline>> {
+  static constexpr bool evaluates_center = false;
+  std::optional<double> value() const {
+    return visit([](const auto& b) { return b.value(); });
+  }
+  void observe(double j) {
+    visit([&](auto& b) { b.observe(j); });
+  }
+};
+static_assert(wpg::Baseline<HeldBaseline>);
 
 /// WeightPerturbation over a dynamic dimension whose sampler and baseline are chosen at run time:
 /// an AskTellOptimizer the Learner takes, and wpg.WeightPerturbation in Python.
 class AnyWeightPerturbation {
  public:
-  using Variant = EveryWeightPerturbation<AnySampler, AnyBaseline>::type;
+  using Variant = std::variant<wpg::WeightPerturbation<HeldSampler, HeldBaseline>,
+                               wpg::WeightPerturbation<HeldSampler, wpg::EvaluatedBaseline>>;
   using Params = wpg::WeightPerturbationParams<wpg::Dynamic>;
 
   AnyWeightPerturbation(const VectorXd& w0, const AnySampler& sampler, const Params& params,
                         const AnyBaseline& baseline)
       : m_wp(std::visit(
-            [&](const auto& s, const auto& b) -> Variant {
-              return wpg::WeightPerturbation<std::decay_t<decltype(s)>, std::decay_t<decltype(b)>>(
-                  w0, s, params, b);
+            [&](const auto& b) -> Variant {
+              using B = std::decay_t<decltype(b)>;
+              if constexpr (B::evaluates_center)
+                return wpg::WeightPerturbation<HeldSampler, B>(w0, HeldSampler{{sampler}}, params,
+                                                               b);
+              else
+                return wpg::WeightPerturbation<HeldSampler, HeldBaseline>(
+                    w0, HeldSampler{{sampler}}, params, HeldBaseline{{b}});
             },
-            sampler, baseline)) {}
+            baseline)) {}
 
   template <class F>
   decltype(auto) visit(F&& f) {
