@@ -396,75 +396,44 @@ wpg::snr::MonteCarloResult monte_carlo_cpp(const S& sampler, const auto& cost, c
   return wpg::snr::monte_carlo(sampler, cost, w0, params);
 }
 
-/// The Python cost of monte_carlo_batched(): it collects the points the estimator evaluates, in
-/// the estimator's order, and has the Python cost score them kRows at a time, as one (rows, N)
-/// array per call (each a new array), keeping the values. Chunks keep the points in cache.
-class ChunkedPythonCost {
- public:
-  static constexpr std::size_t kRows = 8192;
+/// A Python cost of a whole block of points as snr::monte_carlo's BlockCost: every call hands
+/// the callable the block as one read-only (M, N) numpy view of the estimator's own buffer (no
+/// copy; valid during the call only) and copies its M values back. The GIL is taken only around
+/// the call. Holds the callable by pointer, so the estimator's copies touch no reference count.
+struct PythonBlockCost {
+  static constexpr wpg::Index kBlock = 4096;  // samples per call (MonteCarloParams::block)
+  const py::function* cost;
 
-  ChunkedPythonCost(py::function cost, std::size_t dim, std::size_t total)
-      : m_cost(std::move(cost)), m_dim(dim) {
-    m_points.reserve(kRows * dim);
-    m_values.reserve(total);
-  }
-
-  void add(const VectorXd& w) {
-    m_points.insert(m_points.end(), w.data(), w.data() + m_dim);
-    if (m_points.size() == kRows * m_dim)
-      flush();
-  }
-
-  /// Scores the points collected so far.
-  void flush() {
-    if (m_points.empty())
-      return;
+  void operator()(const Eigen::Ref<const wpg::snr::PointBlock<wpg::Dynamic>>& points,
+                  Eigen::Ref<VectorXd> values) const {
     const py::gil_scoped_acquire gil;
-    const auto rows = static_cast<py::ssize_t>(m_points.size() / m_dim);
-    py::array_t<double> batch({rows, static_cast<py::ssize_t>(m_dim)});
-    std::copy(m_points.begin(), m_points.end(), batch.mutable_data());
-    const auto values =
-        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(m_cost(batch));
-    if (!values || values.ndim() != 1 || values.shape(0) != rows)
+    const auto rows = static_cast<py::ssize_t>(points.cols());
+    const auto dim = static_cast<py::ssize_t>(points.rows());
+    constexpr auto kItem = static_cast<py::ssize_t>(sizeof(double));
+    py::array_t<double> view({rows, dim}, {points.outerStride() * kItem, kItem}, points.data(),
+                             py::none());
+    view.attr("setflags")(py::arg("write") = false);
+    const auto out =
+        py::array_t<double, py::array::c_style | py::array::forcecast>::ensure((*cost)(view));
+    if (!out || out.ndim() != 1 || out.shape(0) != rows)
       throw wpg::InvalidArgument("snr.monte_carlo: cost must return one value per row of its (" +
-                                 std::to_string(rows) + ", " + std::to_string(m_dim) +
+                                 std::to_string(rows) + ", " + std::to_string(dim) +
                                  ") argument, an array of shape (" + std::to_string(rows) + ",)");
-    m_values.insert(m_values.end(), values.data(), values.data() + rows);
-    m_points.clear();
+    std::copy(out.data(), out.data() + rows, values.data());
   }
-
-  const std::vector<double>& values() const noexcept { return m_values; }
-
- private:
-  py::function m_cost;
-  std::size_t m_dim;
-  std::vector<double> m_points;
-  std::vector<double> m_values;
 };
 
-/// monte_carlo with a Python cost of a whole batch: the estimator's draws do not depend on the
-/// cost's values, so one pass collects every point the estimator evaluates (in its order, on one
-/// thread) and has the Python cost score them in chunks (ChunkedPythonCost), and a second pass
-/// replays the values. The result is the one monte_carlo gives with the same cost in C++.
+/// monte_carlo with a Python cost of a whole batch: the library's estimator in one pass, on one
+/// thread, drawing PythonBlockCost::kBlock samples at a time and handing their points to the
+/// cost as one array. The result is the one monte_carlo gives with the same cost in C++.
 template <class S>
-wpg::snr::MonteCarloResult monte_carlo_batched(const S& sampler, py::function cost,
+wpg::snr::MonteCarloResult monte_carlo_batched(const S& sampler, const py::function& cost,
                                                const VectorXd& w0,
                                                wpg::snr::MonteCarloParams<> params) {
   params.threads = 1;
-  const auto dim = static_cast<std::size_t>(sampler.dim());
-  ChunkedPythonCost chunks(std::move(cost), dim, params.samples + 2 * dim + 1);
+  params.block = PythonBlockCost::kBlock;
   const py::gil_scoped_release nogil;
-  // Its values only steer the finite-difference gradient, which must not be zero.
-  const auto collecting = [&chunks](const VectorXd& w) {
-    chunks.add(w);
-    return w.sum();
-  };
-  (void)wpg::snr::monte_carlo(sampler, collecting, w0, params);
-  chunks.flush();
-  const double* replay = chunks.values().data();
-  std::size_t next = 0;
-  const auto replaying = [replay, &next](const VectorXd&) { return replay[next++]; };
-  return wpg::snr::monte_carlo(sampler, replaying, w0, params);
+  return wpg::snr::monte_carlo(sampler, PythonBlockCost{&cost}, w0, params);
 }
 
 /// A new numpy array holding `v`.
@@ -1253,7 +1222,8 @@ void bind_snr(py::module_& snr) {
                 throw py::type_error(
                     "snr.monte_carlo: cost must be a snr.QuadraticCost or a "
                     "callable taking an (M, N) array of points");
-              return monte_carlo_batched(sampler, cost.cast<py::function>(), w0, params);
+              const auto callable = cost.cast<py::function>();
+              return monte_carlo_batched(sampler, callable, w0, params);
             },
             any_sampler(sampler_arg));
       },
@@ -1262,8 +1232,8 @@ void bind_snr(py::module_& snr) {
       "gradient"_a = py::none(), "fd_step"_a = 1e-5, "interval_z"_a = 1.96,
       "The Monte-Carlo SNR of the update at w0 (paper eqs. (5), (6), (13)). `cost` is a "
       "snr.QuadraticCost (C++, `threads` honoured) or a Python callable that takes points as one "
-      "(M, N) array, M up to 8192, and returns their M values (on one thread; the result is the "
-      "same for any `threads`).");
+      "read-only (M, N) array, M up to 4096 (a view valid during the call only: copy it to keep "
+      "it), and returns their M values (on one thread; the result is the same for any `threads`).");
 }
 
 }  // namespace

@@ -2,8 +2,11 @@
 // test_snr_analytic.cpp checks against numerical integration). Sample counts are modest and
 // seeds fixed; intervals are +-4 standard errors so that a correct estimator fails a check with
 // probability ~6e-5 per comparison.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -216,6 +219,12 @@ TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "threads");
+  params = {.block = 0};
+  expect_invalid_argument(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "block must be >= 1 (got 0)");
   params = {.noise_std = -1.0};
   expect_invalid_argument(
       [&] {
@@ -421,6 +430,72 @@ TEST(SnrMonteCarlo, SweepRejectsBadGrids) {
   expect_invalid_argument(
       [&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {0.0}, params); },
       "noise_std must be 0 in a sweep");
+}
+
+// The quartic as a BlockCost: J of every column of the block, counting its calls and the
+// largest block it was handed (shared by the estimator's copies).
+struct BlockQuartic {
+  std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
+  std::shared_ptr<std::atomic<long>> widest = std::make_shared<std::atomic<long>>(0);
+  void operator()(const Eigen::Ref<const wpg::snr::PointBlock<5>>& points,
+                  Eigen::Ref<Eigen::VectorXd> values) const {
+    ++*calls;
+    long seen = *widest;
+    while (points.cols() > seen && !widest->compare_exchange_weak(seen, points.cols())) {
+    }
+    for (Eigen::Index j = 0; j < points.cols(); ++j)
+      values(j) = test_snr_monte_carlo::Quartic{}(points.col(j));
+  }
+};
+
+// A cost of whole blocks gives the per-point result to the bit, for every mode, block size and
+// thread count, and is called once for the set-up (the gradient's 2 N points and J(w0)) and once
+// per block of every batch.
+template <class S>
+void check_block_cost(const S& sampler, const std::string& name) {
+  const wpg::Vector<5> w0 = test_snr_monte_carlo::unit_point();
+  const std::vector<double> scales{0.5, 1.0};
+  const std::vector<double> noise{0.0, 0.4};
+  for (const bool reduced : {false, true}) {
+    MonteCarloParams<5> params{.samples = 3001,
+                               .seed = 9,
+                               .batches = 6,
+                               .exact_noise = reduced,
+                               .control_variates = reduced};
+    const auto per_point = wpg::snr::monte_carlo_sweep(sampler, test_snr_monte_carlo::Quartic{}, w0,
+                                                       scales, noise, params);
+    for (const wpg::Index block : {1, 7, 256, 600}) {
+      for (const unsigned threads : {1u, 3u}) {
+        params.block = block;
+        params.threads = threads;
+        const BlockQuartic cost;
+        const auto blocked = wpg::snr::monte_carlo_sweep(sampler, cost, w0, scales, noise, params);
+        const std::string where = name + (reduced ? " reduced" : " plain") +
+                                  " block=" + std::to_string(block) +
+                                  " threads=" + std::to_string(threads);
+        for (std::size_t c = 0; c < per_point.cells.size(); ++c) {
+          EXPECT_EQ(blocked.cells[c].snr.value, per_point.cells[c].snr.value) << where;
+          EXPECT_EQ(blocked.cells[c].snr.standard_error, per_point.cells[c].snr.standard_error)
+              << where;
+          EXPECT_EQ(blocked.cells[c].snr_about_mean.value, per_point.cells[c].snr_about_mean.value)
+              << where;
+        }
+        // One batch of 501 samples and five of 500, ceil(samples / block) calls each.
+        const auto blocks = [block](wpg::Index n) {
+          return static_cast<int>((n + block - 1) / block);
+        };
+        EXPECT_EQ(*cost.calls, 1 + blocks(501) + 5 * blocks(500)) << where;
+        EXPECT_EQ(*cost.widest, std::max<long>(11, std::min<long>(block, 501) * 2)) << where;
+      }
+    }
+  }
+}
+
+TEST(SnrMonteCarlo, BlockCostGivesThePerPointResultToTheBit) {
+  check_block_cost(wpg::ShellSampler<5>(0.8), "shell");
+  check_block_cost(wpg::GaussianSampler<5>(0.3), "gaussian");
+  check_block_cost(wpg::Antithetic<wpg::ShellSampler<5>>(wpg::ShellSampler<5>(0.8)),
+                   "antithetic shell");
 }
 
 }  // namespace

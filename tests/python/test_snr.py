@@ -44,13 +44,19 @@ def test_batched_python_cost_gives_the_cpp_result():
     calls = []
 
     def batched(w):  # the same C++ arithmetic, called on every point at once
-        calls.append(w.shape)
+        calls.append((w.shape, w.flags.writeable))
         return cost(w)
 
     python = snr.monte_carlo(sampler, batched, np.zeros(5), threads=2, **kwargs)
-    # The gradient's 10 points, J(w0), then the samples, 8192 rows at a time.
-    assert calls == [(8192, 5), (8192, 5), (20000 + 2 * 5 + 1 - 2 * 8192, 5)]
+    # One pass: the gradient's 10 points and J(w0), then every batch's samples (64 batches of
+    # 313 or 312, under the 4096 of a block), each as one read-only view.
+    assert calls == [((11, 5), False)] + [((313, 5), False)] * 32 + [((312, 5), False)] * 32
     assert python.snr.value == cpp.snr.value and python.power.parallel == cpp.power.parallel
+    assert python.snr.standard_error == cpp.snr.standard_error
+    # 100000 samples: batches of 1563 and 1562 rows; 10^6: 15625 or 15624, in blocks of 4096.
+    calls.clear()
+    snr.monte_carlo(sampler, batched, np.zeros(5), samples=10**6, noise_std=0.1, seed=11)
+    assert [shape for shape, _ in calls[1:5]] == [(4096, 5)] * 3 + [(15625 - 3 * 4096, 5)]
     numpy = snr.monte_carlo(sampler, lambda w: 1.0 + w @ g + 0.25 * np.sum(w * w, axis=1),
                             np.zeros(5), **kwargs)
     assert numpy.snr.value == pytest.approx(cpp.snr.value, rel=1e-9)

@@ -61,6 +61,9 @@ struct MonteCarloParams {
   /// up to degree 4, fitted by least squares per estimate (docs/snr.md). Needs an isotropic
   /// sampler whose moments wpg knows: GaussianSampler, ShellSampler, Antithetic of either.
   bool control_variates = false;
+  /// Samples drawn at a time before their points are scored: a BlockCost gets `block` times
+  /// the number of scales points per call. The result does not depend on it.
+  Index block = 256;
 
   /// Throws InvalidArgument naming the first bad field. `dim` is the sampler's dimension.
   void validate(Index dim) const {
@@ -71,6 +74,8 @@ struct MonteCarloParams {
       detail::fail(kWho, "samples", ">= 2 * batches = " + std::to_string(2 * batches), samples);
     if (threads < 1)
       detail::fail(kWho, "threads", ">= 1", threads);
+    if (block < 1)
+      detail::fail(kWho, "block", ">= 1", block);
     detail::require_non_negative(kWho, "noise_std", noise_std);
     if (baseline)
       detail::require_finite(kWho, "baseline", *baseline);
@@ -85,12 +90,34 @@ struct MonteCarloParams {
   }
 };
 
-/// What monte_carlo() needs of a cost: `c(w)` returns something convertible to double for a
+/// A block of points, one per column. Column-major, so its memory is that of a C-order (M, N)
+/// array (numpy's default layout), one point per row.
+template <int N>
+using PointBlock = Eigen::Matrix<double, N, Eigen::Dynamic>;
+
+/// A cost of one point: `c(w)` returns something convertible to double for a
 /// `const Vector<N>&`, and `C` is copyable (every batch calls its own copy).
 template <class C, int N>
-concept CostFunction = std::copy_constructible<C> && requires(C& c, const Vector<N>& w) {
+concept PointCost = std::copy_constructible<C> && requires(C& c, const Vector<N>& w) {
   { c(w) } -> std::convertible_to<double>;
 };
+
+/// A cost of a block of points: `c(points, values)` writes J of every column of `points` (an
+/// `Eigen::Ref<const PointBlock<N>>`, M columns) into `values` (an `Eigen::Ref<Eigen::VectorXd>`
+/// of size M), and `C` is copyable. monte_carlo() hands it MonteCarloParams::block samples'
+/// points at a time, so a cost with a high fixed cost per call (a Python function) pays it once
+/// per block. A type that is both a PointCost and a BlockCost is called per block.
+template <class C, int N>
+concept BlockCost = std::copy_constructible<C> &&
+    requires(C& c, const Eigen::Ref<const PointBlock<N>>& points,
+             Eigen::Ref<Eigen::VectorXd> values) {
+  c(points, values);
+};
+
+/// What monte_carlo() needs of a cost: either form. The result is the same for both forms of
+/// the same function, to the bit.
+template <class C, int N>
+concept CostFunction = PointCost<C, N> || BlockCost<C, N>;
 
 /// A Monte-Carlo estimate with its standard error and the interval value +- z * standard_error.
 struct Estimate {
@@ -156,40 +183,47 @@ struct SweepResult {
 
 namespace wpg::detail {
 
-/// At most 8 control variates (docs/snr.md): fixed-capacity Eigen types, no heap per sample.
+/// At most 8 control variates (docs/snr.md): fixed-capacity Eigen types in the pooled sums.
 inline constexpr int kMaxControls = 8;
 using ControlVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxControls, 1>;
 using ControlMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxControls, kMaxControls>;
 
-/// The centred control variates of one draw z, written into `h` (size 4 for a constant |z|,
+/// The number of control variates of sampler S, known at compile time so the per-sample
+/// accumulation uses fixed-size Eigen blocks: 4 when |z| is constant (the shell), else 8.
+template <class S>
+inline constexpr int control_count = 8;
+template <int N>
+inline constexpr int control_count<ShellSampler<N>> = 4;
+template <class S>
+inline constexpr int control_count<Antithetic<S>> = control_count<S>;
+
+/// The K centred control variates of one draw z, written into `h` (K = 4 for a constant |z|,
 /// else 8). With a = z.u / sqrt(E a^2), R = |z|^2 / E|z|^2 and E a^4 = 3 N kappa / (N + 2):
 /// a, a^3, a^2 - 1, a^4 - E a^4, and when |z| varies also a R, R - 1, R^2 - kappa,
 /// a^2 R - kappa; every one has mean zero for an isotropic z.
+template <int K>
 struct Controls {
+  static_assert(K == 4 || K == 8);
   double along_scale = 1.0;   // 1 / sqrt(E z_par^2)
   double radial_scale = 1.0;  // 1 / E|z|^2
   double kappa = 1.0;
   double a4_mean = 3.0;
-  bool radial = false;
 
   Controls(const snr::IsotropicMoments& m, Index dim)
       : along_scale(std::sqrt(static_cast<double>(dim) / m.mean_sq_norm)),
         radial_scale(1.0 / m.mean_sq_norm),
         kappa(m.kappa),
-        a4_mean(3.0 * static_cast<double>(dim) * m.kappa / (static_cast<double>(dim) + 2.0)),
-        radial(m.kappa != 1.0) {}
+        a4_mean(3.0 * static_cast<double>(dim) * m.kappa / (static_cast<double>(dim) + 2.0)) {}
 
-  Index size() const { return radial ? 8 : 4; }
-
-  void operator()(double along, double sq_norm, ControlVector& h) const {
+  void operator()(double along, double sq_norm, Eigen::Matrix<double, K, 1>& h) const {
     const double a = along * along_scale;
     const double a2 = a * a;
     h(0) = a;
     h(1) = a2 * a;
     h(2) = a2 - 1.0;
     h(3) = a2 * a2 - a4_mean;
-    if (radial) {
+    if constexpr (K == 8) {
       const double r = sq_norm * radial_scale;
       h(4) = a * r;
       h(5) = r - 1.0;
@@ -280,6 +314,128 @@ inline std::vector<snr::UpdatePower> sweep_powers(const SweepSums& s,
   return out;
 }
 
+/// values(j) = J(column j of `points`) for its first n columns: one call of a BlockCost, or
+/// one call per point of a PointCost (through `w`, so the cost gets a `const Vector<Dim>&`).
+template <int Dim, class Cost>
+void score(Cost& c, const snr::PointBlock<Dim>& points, Index n, Eigen::VectorXd& values,
+           Vector<Dim>& w) {
+  if constexpr (snr::BlockCost<Cost, Dim>) {
+    auto head = values.head(n);
+    c(Eigen::Ref<const snr::PointBlock<Dim>>(points.leftCols(n)),
+      Eigen::Ref<Eigen::VectorXd>(head));
+  } else {
+    for (Index j = 0; j < n; ++j) {
+      w = points.col(j);
+      values(j) = static_cast<double>(c(std::as_const(w)));
+    }
+  }
+}
+
+/// What every batch of monte_carlo_sweep() shares.
+template <int Dim>
+struct SweepSetup {
+  Vector<Dim> center;
+  Vector<Dim> direction;  // the unit gradient
+  std::vector<double> scales;
+  double baseline = 0.0;
+  bool draw_noise = false;
+  Index block = 256;
+};
+
+/// The sums of one batch of `count` draws from `s` and `rng`, with K control variates (0: none)
+/// and the noise integrated (Exact) or drawn. Every size that does not depend on the scales is
+/// fixed at compile time, so the per-sample accumulation vectorises. The draws are taken a block
+/// at a time, their points scored together (score()), then accumulated sample by sample in
+/// draw order: the sums do not depend on the block size or on the cost's form.
+template <int K, bool Exact, Sampler S, class Cost>
+SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_count<S>>* controls,
+                      S s, Cost c, Rng rng, std::uint64_t count) {
+  constexpr int Dim = S::Dim;
+  constexpr int T = Exact ? 4 : 6;  // scalar targets per scale
+  constexpr int V = Exact ? 1 : 2;  // vector targets per scale
+  // Locals of this frame (not references into `setup`), so the compiler can keep them in
+  // registers.
+  const NormalZiggurat& normal = normal_ziggurat();
+  const Vector<Dim> center = setup.center;
+  const Vector<Dim> along_unit = setup.direction;
+  const std::vector<double> scale = setup.scales;
+  const double baseline = setup.baseline;
+  const bool draw_noise = setup.draw_noise;
+  const Index block = setup.block;
+  const Index dim = center.size();
+  const auto scale_count = static_cast<Index>(scale.size());
+  Eigen::Matrix<double, T, Eigen::Dynamic> targets =
+      Eigen::Matrix<double, T, Eigen::Dynamic>::Zero(T, scale_count);
+  Eigen::MatrixXd update = Eigen::MatrixXd::Zero(dim, V * scale_count);
+  Eigen::Matrix<double, K, 1> control_sum = Eigen::Matrix<double, K, 1>::Zero();
+  Eigen::Matrix<double, K, K> control_products = Eigen::Matrix<double, K, K>::Zero();
+  Eigen::Matrix<double, K, Eigen::Dynamic> cross =
+      Eigen::Matrix<double, K, Eigen::Dynamic>::Zero(K, T * scale_count);
+  snr::PointBlock<Dim> z(dim, block);
+  Eigen::VectorXd noise(block);
+  Eigen::VectorXd along(block);
+  Eigen::VectorXd sq_norm(block);
+  snr::PointBlock<Dim> points(dim, block * scale_count);
+  Eigen::VectorXd values(block * scale_count);
+  Vector<Dim> draw(dim);
+  Vector<Dim> w(dim);
+  Eigen::Matrix<double, K, 1> h;
+  Eigen::Matrix<double, T, 1> t;
+  for (std::uint64_t done = 0; done < count;) {
+    const auto m = static_cast<Index>(std::min<std::uint64_t>(block, count - done));
+    for (Index i = 0; i < m; ++i) {
+      s.draw(rng, draw);
+      noise(i) = draw_noise ? standard_normal(rng, normal) : 0.0;
+      along(i) = along_unit.dot(draw);
+      sq_norm(i) = draw.squaredNorm();
+      z.col(i) = draw;
+      for (Index k = 0; k < scale_count; ++k)
+        points.col(i * scale_count + k).noalias() =
+            center + scale[static_cast<std::size_t>(k)] * z.col(i);
+    }
+    score(c, points, m * scale_count, values, w);
+    for (Index i = 0; i < m; ++i) {
+      const double v = noise(i);
+      const double along1 = along(i);
+      const double across1 = sq_norm(i) - along1 * along1;
+      if constexpr (K > 0) {
+        (*controls)(along1, sq_norm(i), h);
+        control_sum += h;
+        control_products.noalias() += h * h.transpose();
+      }
+      for (Index k = 0; k < scale_count; ++k) {
+        const double sk = scale[static_cast<std::size_t>(k)];
+        const double y = values(i * scale_count + k) - baseline;
+        const double a2 = sk * sk * along1 * along1;
+        const double p = sk * sk * across1;
+        const double y2 = y * y;
+        if constexpr (Exact) {
+          t << y2 * a2, a2, y2 * p, p;
+          update.col(k).noalias() += (y * sk) * z.col(i);
+        } else {
+          t << y2 * a2, y * v * a2, v * v * a2, y2 * p, y * v * p, v * v * p;
+          update.col(2 * k).noalias() += (y * sk) * z.col(i);
+          update.col(2 * k + 1).noalias() += (v * sk) * z.col(i);
+        }
+        targets.col(k) += t;
+        if constexpr (K > 0)
+          cross.template middleCols<T>(k * T).noalias() += h * t.transpose();
+      }
+    }
+    done += static_cast<std::uint64_t>(m);
+  }
+  SweepSums sums(T, V, dim, scale_count, K);
+  sums.count = static_cast<double>(count);
+  sums.targets = targets;
+  sums.update = update;
+  if constexpr (K > 0) {
+    sums.controls = control_sum;
+    sums.control_products = control_products;
+    sums.cross = cross;
+  }
+  return sums;
+}
+
 }  // namespace wpg::detail
 
 namespace wpg::snr {
@@ -325,7 +481,8 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     detail::fail(kWho, "noise_stds", "at least one", 0);
   for (const double sd : noise_stds)
     detail::require_non_negative(kWho, "noise std", sd);
-  std::optional<detail::Controls> controls;
+  constexpr int kControls = detail::control_count<S>;
+  std::optional<detail::Controls<kControls>> controls;
   if (params.control_variates) {
     if constexpr (requires { isotropic_moments(sampler); }) {
       controls.emplace(isotropic_moments(sampler), dim);
@@ -337,22 +494,32 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     }
   }
 
+  // The points the set-up scores, in one call of a BlockCost: the finite-difference gradient's
+  // w0 + step e_i and w0 - step e_i for every i (unless the gradient is given), then w0 (unless
+  // the baseline is given).
   Cost center_cost = cost;
+  const Index fd_points = params.gradient ? 0 : 2 * dim;
+  const Index setup_points = fd_points + (params.baseline ? 0 : 1);
+  PointBlock<Dim> points = w0.replicate(1, setup_points);
+  std::vector<double> steps(static_cast<std::size_t>(dim));
+  for (Index i = 0; i < dim && fd_points > 0; ++i) {
+    const double step = params.fd_step * std::max(1.0, std::abs(w0(i)));
+    steps[static_cast<std::size_t>(i)] = step;
+    points(i, 2 * i) = w0(i) + step;
+    points(i, 2 * i + 1) = w0(i) - step;
+  }
+  Eigen::VectorXd values(setup_points);
+  Vector<Dim> w(dim);
+  if (setup_points > 0)
+    detail::score(center_cost, points, setup_points, values, w);
   Vector<Dim> gradient;
   if (params.gradient) {
     gradient = *params.gradient;
   } else {
     gradient.resize(dim);
-    Vector<Dim> w = w0;
-    for (Index i = 0; i < dim; ++i) {
-      const double step = params.fd_step * std::max(1.0, std::abs(w0(i)));
-      w(i) = w0(i) + step;
-      const double up = static_cast<double>(center_cost(std::as_const(w)));
-      w(i) = w0(i) - step;
-      const double down = static_cast<double>(center_cost(std::as_const(w)));
-      w(i) = w0(i);
-      gradient(i) = (up - down) / (2.0 * step);
-    }
+    for (Index i = 0; i < dim; ++i)
+      gradient(i) =
+          (values(2 * i) - values(2 * i + 1)) / (2.0 * steps[static_cast<std::size_t>(i)]);
     detail::require_all_finite(kWho, "finite-difference gradient", gradient);
   }
   const double gradient_norm = gradient.norm();
@@ -360,18 +527,31 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     detail::fail(kWho, params.gradient ? "gradient norm" : "finite-difference gradient norm",
                  "> 0 (the SNR of eq. (5) is undefined at a zero gradient)", gradient_norm);
   }
-  const Vector<Dim> direction = gradient / gradient_norm;
-  const double baseline = params.baseline ? *params.baseline : static_cast<double>(center_cost(w0));
+  // GCC 12 may see the payload of an empty std::optional read here when a caller's params are
+  // inlined (the false positive of GCC PR 80635).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+  const double baseline = params.baseline ? *params.baseline : values(fd_points);
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
   detail::require_finite(kWho, "baseline J(w0)", baseline);
 
   const bool exact_noise = params.exact_noise;
-  const bool draw_noise = !exact_noise && std::any_of(noise_stds.begin(), noise_stds.end(),
-                                                      [](double sd) { return sd > 0.0; });
+  const detail::SweepSetup<Dim> setup{
+      .center = w0,
+      .direction = gradient / gradient_norm,
+      .scales = scales,
+      .baseline = baseline,
+      .draw_noise = !exact_noise && std::any_of(noise_stds.begin(), noise_stds.end(),
+                                                [](double sd) { return sd > 0.0; }),
+      .block = params.block};
   const Index per_scale = exact_noise ? 4 : 6;
   const Index vectors = exact_noise ? 1 : 2;
   const auto scale_count = static_cast<Index>(scales.size());
-  const Index control_count = controls ? controls->size() : 0;
-  const detail::SweepSums zero(per_scale, vectors, dim, scale_count, control_count);
+  const detail::SweepSums zero(per_scale, vectors, dim, scale_count, controls ? kControls : 0);
 
   const auto batch_count = static_cast<std::size_t>(params.batches);
   std::vector<detail::SweepSums> batches(batch_count, zero);
@@ -386,56 +566,21 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     counts[k] = base + (k < params.samples % batch_count ? 1 : 0);
   }
 
-  // One batch. Everything the loop touches is a local of this frame (copies of w0, the direction
-  // and the scales, local sums) so the compiler can keep it in registers: the batch record is
-  // written once at the end.
+  // One batch, from copies of the sampler and the cost and its own stream, with the loop chosen
+  // at compile time for the modes.
+  const detail::Controls<kControls>* fit = controls ? &*controls : nullptr;
   auto run_batch = [&](std::size_t b) {
-    S s = sampler;
-    Cost c = cost;
-    Rng rng = streams[b];
-    const detail::NormalZiggurat& normal = detail::normal_ziggurat();
-    const Vector<Dim> center = w0;
-    const Vector<Dim> along_unit = direction;
-    const std::vector<double> scale = scales;
-    detail::SweepSums sums = zero;
-    Vector<Dim> z(dim);
-    Vector<Dim> w(dim);
-    detail::ControlVector h(control_count);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> t(per_scale);
-    const std::uint64_t count = counts[b];
-    for (std::uint64_t i = 0; i < count; ++i) {
-      s.draw(rng, z);
-      const double v = draw_noise ? detail::standard_normal(rng, normal) : 0.0;
-      const double along1 = along_unit.dot(z);
-      const double norm1 = z.squaredNorm();
-      const double across1 = norm1 - along1 * along1;
-      if (controls) {
-        (*controls)(along1, norm1, h);
-        sums.controls += h;
-        sums.control_products.noalias() += h * h.transpose();
-      }
-      for (Index k = 0; k < scale_count; ++k) {
-        const double sk = scale[static_cast<std::size_t>(k)];
-        w.noalias() = center + sk * z;
-        const double y = static_cast<double>(c(std::as_const(w))) - baseline;
-        const double a2 = sk * sk * along1 * along1;
-        const double p = sk * sk * across1;
-        const double y2 = y * y;
-        if (exact_noise) {
-          t << y2 * a2, a2, y2 * p, p;
-          sums.update.col(k).noalias() += (y * sk) * z;
-        } else {
-          t << y2 * a2, y * v * a2, v * v * a2, y2 * p, y * v * p, v * v * p;
-          sums.update.col(2 * k).noalias() += (y * sk) * z;
-          sums.update.col(2 * k + 1).noalias() += (v * sk) * z;
-        }
-        sums.targets.col(k) += t;
-        if (controls)
-          sums.cross.middleCols(k * per_scale, per_scale).noalias() += h * t.transpose();
-      }
-    }
-    sums.count = static_cast<double>(count);
-    batches[b] = std::move(sums);
+    auto run = [&]<int K, bool Exact>() {
+      batches[b] = detail::sweep_batch<K, Exact>(setup, fit, sampler, cost, streams[b], counts[b]);
+    };
+    if (fit && exact_noise)
+      run.template operator()<kControls, true>();
+    else if (fit)
+      run.template operator()<kControls, false>();
+    else if (exact_noise)
+      run.template operator()<0, true>();
+    else
+      run.template operator()<0, false>();
   };
 
   std::atomic<std::size_t> next{0};
