@@ -8,7 +8,7 @@ J(w) = |w|^2 + |w|^4 / 4 at w0 = (1, 0, ...) (|grad J| = 3), additive noise of v
 
 - "plain": benchmarks/snr_reference.py's estimator (draws the noise, no variance reduction);
 - "reduced": the same algorithm as wpg::snr::monte_carlo with exact_noise and control_variates
-  (docs/snr.md, "Variance reduction"): the noise integrated, 4 (shell) or 8 (Gaussian) control
+  (docs/snr.md, "Variance reduction"): the noise integrated, 4 (shell) or 15 (Gaussian) control
   variates refitted on every leave-one-batch-out set.
 
 Prints JSON per workload and estimator: samples per CPU second (best of 3), the relative 95 %
@@ -73,14 +73,20 @@ def plain(shell, rng):
 
 
 def controls(shell, z, zz):
-    # wpg::detail::Controls: a = z_par / sqrt(E z_par^2), R = |z|^2 / E|z|^2.
+    # wpg::detail::Controls: a = z_par / sqrt(E z_par^2), R = |z|^2 / E|z|^2; the shell's four
+    # powers of a, the Gaussian's fifteen a^i R^j with i + 2 j <= 6, each minus its mean.
     a = z[:, 0] / (MAGNITUDE / np.sqrt(N))
-    kappa = 1.0 if shell else (N + 2) / N
     a2 = a * a
-    h = [a, a2 * a, a2 - 1, a2 * a2 - 3 * N * kappa / (N + 2)]
+    a3 = a2 * a
+    a4 = a2 * a2
+    h = [a, a3, a2 - 1, a4 - (3 * N / (N + 2) if shell else 3.0)]
     if not shell:
+        kappa = (N + 2) / N
+        kappa3 = (N + 2) * (N + 4) / N**2
         r = zz / MAGNITUDE**2
-        h += [a * r, r - 1, r * r - kappa, a2 * r - kappa]
+        r2 = r * r
+        h += [a * r, r - 1, r2 - kappa, a2 * r - kappa, a4 * a, a4 * a2 - 15.0, a3 * r,
+              a4 * r - 3 * (N + 4) / N, a * r2, a2 * r2 - kappa3, r2 * r - kappa3]
     return np.array(h)
 
 
@@ -108,7 +114,7 @@ def reduced(shell, rng):
         sums.append(packed)
 
     def snr(s):
-        k = 4 if shell else 8
+        k = 4 if shell else 15
         n = s[0]
         tbar = s[1:5] / n
         hbar = s[5:5 + k] / n

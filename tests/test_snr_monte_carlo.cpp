@@ -328,8 +328,9 @@ TEST(SnrMonteCarlo, IntervalsCoverTheTruthInEveryMode) {
 }
 
 // The sweep (common random numbers over magnitude x noise): every cell is calibrated on its
-// own; over 200 seeds the share of covering intervals, pooled over the 3 x 2 cells, is 93-97 %.
-// The Gaussian on the Fig. 4 bowl (N = 5), against the closed forms.
+// own; over 200 seeds the share of covering intervals, pooled over the cells, is 93-97 %.
+// Without control variates: the Gaussian on the Fig. 4 bowl (N = 5), against the closed forms.
+// (With them the bowl's estimate is exact: SweepWithControlsIsExactOnTheBowl.)
 TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
   const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
   const wpg::Vector<5> w0 = unit_point();
@@ -337,6 +338,8 @@ TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
   const double rms_to_sigma = 1.0 / std::sqrt(5.0);
   const std::vector<double> noise_vars{0.0, 0.5};
   for (const Mode& mode : kModes) {
+    if (mode.control_variates)
+      continue;
     int covered = 0;
     int total = 0;
     for (int seed = 0; seed < kCoverageSeeds; ++seed) {
@@ -363,6 +366,68 @@ TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
     const double share = static_cast<double>(covered) / total;
     EXPECT_GE(share, 0.93) << mode.name;
     EXPECT_LE(share, 0.97) << mode.name;
+  }
+}
+
+// With control variates: the Gaussian on the quartic at RMS magnitudes 0.3 and 0.8 x noise
+// variances 0 and 0.5, against tests/reference/snr_quartic_reference.py's Gauss quadrature.
+TEST(SnrMonteCarlo, SweepCellsWithControlsAreEachCalibrated) {
+  constexpr double kQuarticGaussianGrid[2][2] = {{0.6495286025522535, 0.3792478839653292},
+                                                 {0.4755754868263937, 0.45923714629747553}};
+  const wpg::Vector<5> w0 = unit_point();
+  const std::vector<double> magnitudes{0.3, 0.8};
+  const double rms_to_sigma = 1.0 / std::sqrt(5.0);
+  for (const Mode& mode : kModes) {
+    if (!mode.control_variates)
+      continue;
+    int covered = 0;
+    int total = 0;
+    for (int seed = 0; seed < kCoverageSeeds; ++seed) {
+      MonteCarloParams<5> params{.samples = 25600,
+                                 .seed = 5000 + static_cast<std::uint64_t>(seed),
+                                 .batches = 64,
+                                 .threads = 2,
+                                 .exact_noise = mode.exact_noise,
+                                 .control_variates = true};
+      params.gradient = 3.0 * w0;
+      const auto r = wpg::snr::monte_carlo_sweep(wpg::GaussianSampler<5>(rms_to_sigma), Quartic{},
+                                                 w0, magnitudes, {0.0, std::sqrt(0.5)}, params);
+      for (std::size_t k = 0; k < 2; ++k) {
+        for (std::size_t j = 0; j < 2; ++j) {
+          const auto& e = r.at(k, j).snr;
+          covered += (e.low <= kQuarticGaussianGrid[k][j] && kQuarticGaussianGrid[k][j] <= e.high);
+          ++total;
+        }
+      }
+    }
+    const double share = static_cast<double>(covered) / total;
+    EXPECT_GE(share, 0.93) << mode.name;
+    EXPECT_LE(share, 0.97) << mode.name;
+  }
+}
+
+// On the bowl, c^2 z_par^2 and c^2 |z_perp|^2 are polynomials of degree 6 in z_par and
+// |z_perp|^2, so the Gaussian's degree-6 controls with exact noise leave no variance: every
+// cell of a sweep equals the closed form to rounding.
+TEST(SnrMonteCarlo, SweepWithControlsIsExactOnTheBowl) {
+  const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
+  const wpg::Vector<5> w0 = unit_point();
+  const std::vector<double> magnitudes{0.3, 0.8, 1.5};
+  const double rms_to_sigma = 1.0 / std::sqrt(5.0);
+  MonteCarloParams<5> params{
+      .samples = 6400, .seed = 3, .batches = 64, .exact_noise = true, .control_variates = true};
+  params.gradient = 2.0 * w0;
+  const auto r = wpg::snr::monte_carlo_sweep(wpg::GaussianSampler<5>(rms_to_sigma), bowl, w0,
+                                             magnitudes, {0.0, std::sqrt(0.5)}, params);
+  for (std::size_t k = 0; k < magnitudes.size(); ++k) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      const QuadraticModel model{
+          .dim = 5, .gradient_norm = 2.0, .curvature = 2.0, .noise_variance = j == 0 ? 0.0 : 0.5};
+      const double truth =
+          wpg::snr::snr(wpg::snr::gaussian_update_power(model, magnitudes[k] * rms_to_sigma));
+      EXPECT_NEAR(r.at(k, j).snr.value, truth, 1e-9 * truth) << k << ", " << j;
+      EXPECT_LT(r.at(k, j).snr.standard_error, 1e-9 * truth) << k << ", " << j;
+    }
   }
 }
 

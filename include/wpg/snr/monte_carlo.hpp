@@ -57,8 +57,9 @@ struct MonteCarloParams {
   /// sigma_v^2 and E_v[c + v] = c (docs/snr.md, "Variance reduction"). Unbiased, one normal fewer
   /// per sample, and never more variance.
   bool exact_noise = false;
-  /// Control variates from the sampler's known moments: odd and even powers of z_par and |z|^2
-  /// up to degree 4, fitted by least squares per estimate (docs/snr.md). Needs an isotropic
+  /// Control variates from the sampler's known moments: the powers of z_par up to degree 4 for
+  /// the shell, the monomials in z_par and |z|^2 up to degree 6 in z (15) for the Gaussian,
+  /// fitted by least squares per estimate (docs/snr.md). Needs an isotropic
   /// sampler whose moments wpg knows: GaussianSampler, ShellSampler, Antithetic of either.
   bool control_variates = false;
   /// Samples drawn at a time before their points are scored: a BlockCost gets `block` times
@@ -127,24 +128,29 @@ struct Estimate {
   double high = 0.0;
 };
 
-/// E|z|^2 and kappa = E|z|^4 / (E|z|^2)^2 of an isotropic sampler, the moments the control
-/// variates of monte_carlo() need. kappa = 1 means |z| is constant (the shell).
+/// E|z|^2 and the normalised radial moments kappa = E|z|^4 / (E|z|^2)^2 and
+/// kappa3 = E|z|^6 / (E|z|^2)^3 of an isotropic sampler, the moments the control variates of
+/// monte_carlo() need. kappa = kappa3 = 1 means |z| is constant (the shell).
 struct IsotropicMoments {
   double mean_sq_norm = 1.0;
   double kappa = 1.0;
+  double kappa3 = 1.0;
 };
 
-/// z ~ N(0, sigma^2 I): E|z|^2 = N sigma^2, kappa = (N + 2) / N.
+/// z ~ N(0, sigma^2 I): E|z|^2 = N sigma^2, |z|^2 / sigma^2 ~ chi^2_N, so kappa = (N + 2) / N
+/// and kappa3 = (N + 2)(N + 4) / N^2.
 template <int N>
 IsotropicMoments isotropic_moments(const GaussianSampler<N>& s) {
   const auto n = static_cast<double>(s.dim());
-  return {.mean_sq_norm = n * s.sigma() * s.sigma(), .kappa = (n + 2.0) / n};
+  return {.mean_sq_norm = n * s.sigma() * s.sigma(),
+          .kappa = (n + 2.0) / n,
+          .kappa3 = (n + 2.0) * (n + 4.0) / (n * n)};
 }
 
-/// z = r u: E|z|^2 = r^2, kappa = 1.
+/// z = r u: E|z|^2 = r^2, kappa = kappa3 = 1.
 template <int N>
 IsotropicMoments isotropic_moments(const ShellSampler<N>& s) {
-  return {.mean_sq_norm = s.radius() * s.radius(), .kappa = 1.0};
+  return {.mean_sq_norm = s.radius() * s.radius(), .kappa = 1.0, .kappa3 = 1.0};
 }
 
 /// Mirroring keeps the marginal law of every draw.
@@ -183,52 +189,72 @@ struct SweepResult {
 
 namespace wpg::detail {
 
-/// At most 8 control variates (docs/snr.md): fixed-capacity Eigen types in the pooled sums.
-inline constexpr int kMaxControls = 8;
+/// At most 15 control variates (docs/snr.md): fixed-capacity Eigen types in the pooled sums.
+inline constexpr int kMaxControls = 15;
 using ControlVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxControls, 1>;
 using ControlMatrix =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxControls, kMaxControls>;
 
 /// The number of control variates of sampler S, known at compile time so the per-sample
-/// accumulation uses fixed-size Eigen blocks: 4 when |z| is constant (the shell), else 8.
+/// accumulation uses fixed-size Eigen blocks: 4 when |z| is constant (the shell), else 15.
 template <class S>
-inline constexpr int control_count = 8;
+inline constexpr int control_count = 15;
 template <int N>
 inline constexpr int control_count<ShellSampler<N>> = 4;
 template <class S>
 inline constexpr int control_count<Antithetic<S>> = control_count<S>;
 
-/// The K centred control variates of one draw z, written into `h` (K = 4 for a constant |z|,
-/// else 8). With a = z.u / sqrt(E a^2), R = |z|^2 / E|z|^2 and E a^4 = 3 N kappa / (N + 2):
-/// a, a^3, a^2 - 1, a^4 - E a^4, and when |z| varies also a R, R - 1, R^2 - kappa,
-/// a^2 R - kappa; every one has mean zero for an isotropic z.
+/// The K centred control variates of one draw z, written into `h`, with a = z_par / sqrt(E
+/// z_par^2) and R = |z|^2 / E|z|^2. K = 4 for a constant |z| (the shell): a, a^3, a^2 - 1,
+/// a^4 - E a^4, every power of a up to 4. K = 15 when |z| varies: every a^i R^j with
+/// i + 2 j <= 6 (degree 6 in z), each minus its mean. For an isotropic z = rho u the means
+/// follow from E u_par^(2l) = (2l - 1)!! / (N (N + 2) ... (N + 2l - 2)) and the normalised
+/// radial moments M_k = E rho^(2k) / (E rho^2)^k (M_1 = 1, M_2 = kappa, M_3 = kappa3):
+/// E a^(2l) R^j = M_(l+j) N^l E u_par^(2l), and 0 for an odd power of a (docs/snr.md).
 template <int K>
 struct Controls {
-  static_assert(K == 4 || K == 8);
+  static_assert(K == 4 || K == 15);
   double along_scale = 1.0;   // 1 / sqrt(E z_par^2)
   double radial_scale = 1.0;  // 1 / E|z|^2
   double kappa = 1.0;
-  double a4_mean = 3.0;
+  double kappa3 = 1.0;
+  double a4_mean = 3.0;    // E a^4
+  double a6_mean = 15.0;   // E a^6
+  double a4_r_mean = 3.0;  // E a^4 R
 
   Controls(const snr::IsotropicMoments& m, Index dim)
       : along_scale(std::sqrt(static_cast<double>(dim) / m.mean_sq_norm)),
         radial_scale(1.0 / m.mean_sq_norm),
         kappa(m.kappa),
-        a4_mean(3.0 * static_cast<double>(dim) * m.kappa / (static_cast<double>(dim) + 2.0)) {}
+        kappa3(m.kappa3),
+        a4_mean(3.0 * static_cast<double>(dim) * m.kappa / (static_cast<double>(dim) + 2.0)),
+        a6_mean(15.0 * static_cast<double>(dim) * static_cast<double>(dim) * m.kappa3 /
+                ((static_cast<double>(dim) + 2.0) * (static_cast<double>(dim) + 4.0))),
+        a4_r_mean(3.0 * static_cast<double>(dim) * m.kappa3 / (static_cast<double>(dim) + 2.0)) {}
 
   void operator()(double along, double sq_norm, Eigen::Matrix<double, K, 1>& h) const {
     const double a = along * along_scale;
     const double a2 = a * a;
+    const double a3 = a2 * a;
+    const double a4 = a2 * a2;
     h(0) = a;
-    h(1) = a2 * a;
+    h(1) = a3;
     h(2) = a2 - 1.0;
-    h(3) = a2 * a2 - a4_mean;
-    if constexpr (K == 8) {
+    h(3) = a4 - a4_mean;
+    if constexpr (K == 15) {
       const double r = sq_norm * radial_scale;
+      const double r2 = r * r;
       h(4) = a * r;
       h(5) = r - 1.0;
-      h(6) = r * r - kappa;
+      h(6) = r2 - kappa;
       h(7) = a2 * r - kappa;
+      h(8) = a4 * a;
+      h(9) = a4 * a2 - a6_mean;
+      h(10) = a3 * r;
+      h(11) = a4 * r - a4_r_mean;
+      h(12) = a * r2;
+      h(13) = a2 * r2 - kappa3;
+      h(14) = r2 * r - kappa3;
     }
   }
 };
@@ -401,7 +427,10 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
       if constexpr (K > 0) {
         (*controls)(along1, sq_norm(i), h);
         control_sum += h;
-        control_products.noalias() += h * h.transpose();
+        // The upper triangle only (the sum is symmetric), filled in below.
+        for (int col = 0; col < K; ++col)
+          for (int row = 0; row <= col; ++row)
+            control_products(row, col) += h(row) * h(col);
       }
       for (Index k = 0; k < scale_count; ++k) {
         const double sk = scale[static_cast<std::size_t>(k)];
@@ -430,6 +459,7 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
   sums.update = update;
   if constexpr (K > 0) {
     sums.controls = control_sum;
+    control_products.template triangularView<Eigen::StrictlyLower>() = control_products.transpose();
     sums.control_products = control_products;
     sums.cross = cross;
   }
