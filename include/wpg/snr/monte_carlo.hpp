@@ -62,8 +62,9 @@ struct MonteCarloParams {
   /// fitted by least squares per estimate (docs/snr.md). Needs an isotropic
   /// sampler whose moments wpg knows: GaussianSampler, ShellSampler, Antithetic of either.
   bool control_variates = false;
-  /// Samples drawn at a time before their points are scored: a BlockCost gets `block` times
-  /// the number of scales points per call. The result does not depend on it.
+  /// Samples drawn at a time before their points are scored (at most a batch's): a BlockCost
+  /// gets up to `block` times the number of scales points per call. The result does not depend
+  /// on it.
   Index block = 256;
 
   /// Throws InvalidArgument naming the first bad field. `dim` is the sampler's dimension.
@@ -387,7 +388,9 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
   const std::vector<double> scale = setup.scales;
   const double baseline = setup.baseline;
   const bool draw_noise = setup.draw_noise;
-  const Index block = setup.block;
+  // No larger than the batch: the buffers below are all a batch allocates.
+  const auto block =
+      static_cast<Index>(std::min<std::uint64_t>(static_cast<std::uint64_t>(setup.block), count));
   const Index dim = center.size();
   const auto scale_count = static_cast<Index>(scale.size());
   Eigen::Matrix<double, T, Eigen::Dynamic> targets =
