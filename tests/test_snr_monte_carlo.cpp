@@ -2,8 +2,11 @@
 // test_snr_analytic.cpp checks against numerical integration). Sample counts are modest and
 // seeds fixed; intervals are +-4 standard errors so that a correct estimator fails a check with
 // probability ~6e-5 per comparison.
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -216,6 +219,12 @@ TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
         wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
       },
       "threads");
+  params = {.block = 0};
+  expect_invalid_argument(
+      [&] {
+        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
+      },
+      "block must be >= 1 (got 0)");
   params = {.noise_std = -1.0};
   expect_invalid_argument(
       [&] {
@@ -319,8 +328,9 @@ TEST(SnrMonteCarlo, IntervalsCoverTheTruthInEveryMode) {
 }
 
 // The sweep (common random numbers over magnitude x noise): every cell is calibrated on its
-// own; over 200 seeds the share of covering intervals, pooled over the 3 x 2 cells, is 93-97 %.
-// The Gaussian on the Fig. 4 bowl (N = 5), against the closed forms.
+// own; over 200 seeds the share of covering intervals, pooled over the cells, is 93-97 %.
+// Without control variates: the Gaussian on the Fig. 4 bowl (N = 5), against the closed forms.
+// (With them the bowl's estimate is exact: SweepWithControlsIsExactOnTheBowl.)
 TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
   const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
   const wpg::Vector<5> w0 = unit_point();
@@ -328,6 +338,8 @@ TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
   const double rms_to_sigma = 1.0 / std::sqrt(5.0);
   const std::vector<double> noise_vars{0.0, 0.5};
   for (const Mode& mode : kModes) {
+    if (mode.control_variates)
+      continue;
     int covered = 0;
     int total = 0;
     for (int seed = 0; seed < kCoverageSeeds; ++seed) {
@@ -354,6 +366,68 @@ TEST(SnrMonteCarlo, SweepCellsAreEachCalibrated) {
     const double share = static_cast<double>(covered) / total;
     EXPECT_GE(share, 0.93) << mode.name;
     EXPECT_LE(share, 0.97) << mode.name;
+  }
+}
+
+// With control variates: the Gaussian on the quartic at RMS magnitudes 0.3 and 0.8 x noise
+// variances 0 and 0.5, against tests/reference/snr_quartic_reference.py's Gauss quadrature.
+TEST(SnrMonteCarlo, SweepCellsWithControlsAreEachCalibrated) {
+  constexpr double kQuarticGaussianGrid[2][2] = {{0.6495286025522535, 0.3792478839653292},
+                                                 {0.4755754868263937, 0.45923714629747553}};
+  const wpg::Vector<5> w0 = unit_point();
+  const std::vector<double> magnitudes{0.3, 0.8};
+  const double rms_to_sigma = 1.0 / std::sqrt(5.0);
+  for (const Mode& mode : kModes) {
+    if (!mode.control_variates)
+      continue;
+    int covered = 0;
+    int total = 0;
+    for (int seed = 0; seed < kCoverageSeeds; ++seed) {
+      MonteCarloParams<5> params{.samples = 25600,
+                                 .seed = 5000 + static_cast<std::uint64_t>(seed),
+                                 .batches = 64,
+                                 .threads = 2,
+                                 .exact_noise = mode.exact_noise,
+                                 .control_variates = true};
+      params.gradient = 3.0 * w0;
+      const auto r = wpg::snr::monte_carlo_sweep(wpg::GaussianSampler<5>(rms_to_sigma), Quartic{},
+                                                 w0, magnitudes, {0.0, std::sqrt(0.5)}, params);
+      for (std::size_t k = 0; k < 2; ++k) {
+        for (std::size_t j = 0; j < 2; ++j) {
+          const auto& e = r.at(k, j).snr;
+          covered += (e.low <= kQuarticGaussianGrid[k][j] && kQuarticGaussianGrid[k][j] <= e.high);
+          ++total;
+        }
+      }
+    }
+    const double share = static_cast<double>(covered) / total;
+    EXPECT_GE(share, 0.93) << mode.name;
+    EXPECT_LE(share, 0.97) << mode.name;
+  }
+}
+
+// On the bowl, c^2 z_par^2 and c^2 |z_perp|^2 are polynomials of degree 6 in z_par and
+// |z_perp|^2, so the Gaussian's degree-6 controls with exact noise leave no variance: every
+// cell of a sweep equals the closed form to rounding.
+TEST(SnrMonteCarlo, SweepWithControlsIsExactOnTheBowl) {
+  const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
+  const wpg::Vector<5> w0 = unit_point();
+  const std::vector<double> magnitudes{0.3, 0.8, 1.5};
+  const double rms_to_sigma = 1.0 / std::sqrt(5.0);
+  MonteCarloParams<5> params{
+      .samples = 6400, .seed = 3, .batches = 64, .exact_noise = true, .control_variates = true};
+  params.gradient = 2.0 * w0;
+  const auto r = wpg::snr::monte_carlo_sweep(wpg::GaussianSampler<5>(rms_to_sigma), bowl, w0,
+                                             magnitudes, {0.0, std::sqrt(0.5)}, params);
+  for (std::size_t k = 0; k < magnitudes.size(); ++k) {
+    for (std::size_t j = 0; j < 2; ++j) {
+      const QuadraticModel model{
+          .dim = 5, .gradient_norm = 2.0, .curvature = 2.0, .noise_variance = j == 0 ? 0.0 : 0.5};
+      const double truth =
+          wpg::snr::snr(wpg::snr::gaussian_update_power(model, magnitudes[k] * rms_to_sigma));
+      EXPECT_NEAR(r.at(k, j).snr.value, truth, 1e-9 * truth) << k << ", " << j;
+      EXPECT_LT(r.at(k, j).snr.standard_error, 1e-9 * truth) << k << ", " << j;
+    }
   }
 }
 
@@ -421,6 +495,72 @@ TEST(SnrMonteCarlo, SweepRejectsBadGrids) {
   expect_invalid_argument(
       [&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {0.0}, params); },
       "noise_std must be 0 in a sweep");
+}
+
+// The quartic as a BlockCost: J of every column of the block, counting its calls and the
+// largest block it was handed (shared by the estimator's copies).
+struct BlockQuartic {
+  std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
+  std::shared_ptr<std::atomic<long>> widest = std::make_shared<std::atomic<long>>(0);
+  void operator()(const Eigen::Ref<const wpg::snr::PointBlock<5>>& points,
+                  Eigen::Ref<Eigen::VectorXd> values) const {
+    ++*calls;
+    long seen = *widest;
+    while (points.cols() > seen && !widest->compare_exchange_weak(seen, points.cols())) {
+    }
+    for (Eigen::Index j = 0; j < points.cols(); ++j)
+      values(j) = test_snr_monte_carlo::Quartic{}(points.col(j));
+  }
+};
+
+// A cost of whole blocks gives the per-point result to the bit, for every mode, block size and
+// thread count, and is called once for the set-up (the gradient's 2 N points and J(w0)) and once
+// per block of every batch.
+template <class S>
+void check_block_cost(const S& sampler, const std::string& name) {
+  const wpg::Vector<5> w0 = test_snr_monte_carlo::unit_point();
+  const std::vector<double> scales{0.5, 1.0};
+  const std::vector<double> noise{0.0, 0.4};
+  for (const bool reduced : {false, true}) {
+    MonteCarloParams<5> params{.samples = 3001,
+                               .seed = 9,
+                               .batches = 6,
+                               .exact_noise = reduced,
+                               .control_variates = reduced};
+    const auto per_point = wpg::snr::monte_carlo_sweep(sampler, test_snr_monte_carlo::Quartic{}, w0,
+                                                       scales, noise, params);
+    for (const wpg::Index block : {1, 7, 256, 600}) {
+      for (const unsigned threads : {1u, 3u}) {
+        params.block = block;
+        params.threads = threads;
+        const BlockQuartic cost;
+        const auto blocked = wpg::snr::monte_carlo_sweep(sampler, cost, w0, scales, noise, params);
+        const std::string where = name + (reduced ? " reduced" : " plain") +
+                                  " block=" + std::to_string(block) +
+                                  " threads=" + std::to_string(threads);
+        for (std::size_t c = 0; c < per_point.cells.size(); ++c) {
+          EXPECT_EQ(blocked.cells[c].snr.value, per_point.cells[c].snr.value) << where;
+          EXPECT_EQ(blocked.cells[c].snr.standard_error, per_point.cells[c].snr.standard_error)
+              << where;
+          EXPECT_EQ(blocked.cells[c].snr_about_mean.value, per_point.cells[c].snr_about_mean.value)
+              << where;
+        }
+        // One batch of 501 samples and five of 500, ceil(samples / block) calls each.
+        const auto blocks = [block](wpg::Index n) {
+          return static_cast<int>((n + block - 1) / block);
+        };
+        EXPECT_EQ(*cost.calls, 1 + blocks(501) + 5 * blocks(500)) << where;
+        EXPECT_EQ(*cost.widest, std::max<long>(11, std::min<long>(block, 501) * 2)) << where;
+      }
+    }
+  }
+}
+
+TEST(SnrMonteCarlo, BlockCostGivesThePerPointResultToTheBit) {
+  check_block_cost(wpg::ShellSampler<5>(0.8), "shell");
+  check_block_cost(wpg::GaussianSampler<5>(0.3), "gaussian");
+  check_block_cost(wpg::Antithetic<wpg::ShellSampler<5>>(wpg::ShellSampler<5>(0.8)),
+                   "antithetic shell");
 }
 
 }  // namespace
