@@ -16,14 +16,15 @@ namespace test_snr_tuned {
 
 namespace fs = std::filesystem;
 
-/// The radius the controller settles on for J(w) = (h/2)|w|^2 + v on the Fig. 4 bowl at its
-/// minimum w = 0 (a cost), v ~ N(0, noise_variance): the mean radius over trials 400..2000.
-double settled_radius(int n, double h, double noise_variance, double init) {
+/// The radius the controller with `params` settles on for J(w) = (h/2)|w|^2 + v held at w0 (a
+/// learning rate of 1e-12 keeps w there), v ~ N(0, noise_variance), with wpg-learn's
+/// moving-average baseline: the mean radius over trials 400..2000.
+double settled_radius_at(const Eigen::VectorXd& w0, double h, double noise_variance, double init,
+                         const wpg::SnrTunedParams& params) {
   using Tuned = wpg::SnrTunedWeightPerturbation<>;
-  Tuned::Inner inner(Eigen::VectorXd::Zero(n), wpg::ShellSampler<>(n, init),
-                     {.learning_rate = 1e-12}, wpg::MovingAverageBaseline(0.2));
-  // min_snr_fraction 1: the SNR target itself, without the shrink as the gradient vanishes.
-  Tuned tuned(std::move(inner), {.min_snr_fraction = 1.0});
+  Tuned::Inner inner(w0, wpg::ShellSampler<>(w0.size(), init), {.learning_rate = 1e-12},
+                     wpg::MovingAverageBaseline(wpg::StrokeLearningParams{}.baseline_gamma));
+  Tuned tuned(std::move(inner), params);
   wpg::Rng rng(7);
   std::normal_distribution<double> noise(0.0, std::sqrt(noise_variance));
   double sum = 0.0;
@@ -39,7 +40,56 @@ double settled_radius(int n, double h, double noise_variance, double init) {
   return sum / count;
 }
 
-// Paper Fig. 4's bowl (Hessian 2 I) in N = 2 and 5 at two of its noise variances: the radius
+/// snr::optimal_shell() of the bowl at a point with gradient |g|, with the error the
+/// moving-average baseline has while w stays there (docs/snr.md, "The tuned radius on the Fig. 4
+/// bowl"): b averages the i.i.d. values J(w0 + z) with weights gamma (1 - gamma)^k, so its error
+/// has the variance gamma / (2 - gamma) Var J, where Var J = (1 + delta^2) r^2 |g|^2 / N +
+/// sigma_v^2 + h^2 delta^2 r^4 (the gradient's part at the dithered radii r (1 +- delta), the
+/// noise, the dither's curvature part). The radius is the fixed point r = optimal_shell(e(r)).
+double optimal_shell_with_moving_average(int n, double gradient_norm, double h, double variance) {
+  const double gamma = wpg::StrokeLearningParams{}.baseline_gamma;
+  const double delta = wpg::SnrTunedParams{}.dither;
+  double r = 0.0;
+  for (int i = 0; i < 50; ++i) {
+    const double var_j = (1.0 + delta * delta) * r * r * gradient_norm * gradient_norm / n +
+                         variance + h * h * delta * delta * std::pow(r, 4);
+    r = wpg::snr::optimal_shell({.dim = n,
+                                 .gradient_norm = gradient_norm,
+                                 .curvature = h,
+                                 .noise_variance = variance,
+                                 .baseline_error = std::sqrt(gamma / (2.0 - gamma) * var_j)})
+            .parameter;
+  }
+  return r;
+}
+
+// Paper Fig. 4's bowl (Hessian 2 I) at its point w0 = (1, 0, ...), |grad J| = 2 (docs/snr.md,
+// "Paper Fig. 4 reproduced"), N = 2 and 5, sigma_v^2 = 0.1 and 0.65, from a start 5x too small
+// and one 3x too large. With the shrink off (gradient_factor 1000), the radius settles within
+// 5 % of optimal_shell() with the moving-average baseline's error in s. With the defaults (the
+// tuner as wpg-learn uses it) the shrink does not bind where |g|^2 = 4 is well above
+// 2 kappa s (sigma_v^2 = 0.1: 2 kappa s = 1.9), and the radius is within 10 % of the same.
+TEST(SnrTuned, SettlesOnTheOptimalShellWithTheMovingAverageErrorAtTheFig4Point) {
+  for (const int n : {2, 5}) {
+    const Eigen::VectorXd w0 = Eigen::VectorXd::Unit(n, 0);
+    for (const double variance : {0.1, 0.65}) {
+      const double optimum = optimal_shell_with_moving_average(n, 2.0, 2.0, variance);
+      for (const double init : {0.2 * optimum, 3.0 * optimum}) {
+        const double r = settled_radius_at(w0, 2.0, variance, init, {.gradient_factor = 1000.0});
+        EXPECT_NEAR(r / optimum, 1.0, 0.05)
+            << "N = " << n << ", sigma_v^2 = " << variance << ", from " << init << ": " << r
+            << " against " << optimum;
+      }
+      if (variance == 0.1) {
+        const double r = settled_radius_at(w0, 2.0, variance, optimum, {});
+        EXPECT_NEAR(r / optimum, 1.0, 0.10) << "defaults, N = " << n << ": " << r;
+      }
+    }
+  }
+}
+
+// Paper Fig. 4's bowl (Hessian 2 I) at its minimum w = 0, N = 2 and 5, two of its noise variances,
+// with the shrink off (min_snr_fraction 1; at |g| = 0 it binds, by design): the radius
 // the estimators settle on is within 10 % of snr::optimal_shell's sqrt(2 sigma_v / h), from a
 // start 5x too small and one 3x too large.
 TEST(SnrTuned, SettlesWithinTenPercentOfTheOptimalShellOnTheFig4Bowl) {
@@ -50,7 +100,9 @@ TEST(SnrTuned, SettlesWithinTenPercentOfTheOptimalShellOnTheFig4Bowl) {
               {.dim = n, .gradient_norm = 1.0, .curvature = 2.0, .noise_variance = variance})
               .parameter;
       for (const double init : {0.2 * optimum, 3.0 * optimum}) {
-        const double r = settled_radius(n, 2.0, variance, init);
+        // min_snr_fraction 1: the SNR target itself, without the shrink as the gradient vanishes.
+        const double r = settled_radius_at(Eigen::VectorXd::Zero(n), 2.0, variance, init,
+                                           {.min_snr_fraction = 1.0});
         EXPECT_NEAR(r / optimum, 1.0, 0.10)
             << "N = " << n << ", sigma_v^2 = " << variance << ", from " << init << ": " << r
             << " against " << optimum;
