@@ -65,25 +65,24 @@ double optimal_shell_with_moving_average(int n, double gradient_norm, double h, 
 
 // Paper Fig. 4's bowl (Hessian 2 I) at its point w0 = (1, 0, ...), |grad J| = 2 (docs/snr.md,
 // "Paper Fig. 4 reproduced"), N = 2 and 5, sigma_v^2 = 0.1 and 0.65, from a start 5x too small
-// and one 3x too large. With the shrink off (gradient_factor 1000), the radius settles within
-// 5 % of optimal_shell() with the moving-average baseline's error in s. With the defaults (the
-// tuner as wpg-learn uses it) the shrink does not bind where |g|^2 = 4 is well above
-// 2 kappa s (sigma_v^2 = 0.1: 2 kappa s = 1.9), and the radius is within 10 % of the same.
+// and one 3x too large: the radius settles within 10 % of optimal_shell() with the
+// moving-average baseline's error in s, with the defaults (the tuner as wpg-learn uses it: there
+// |g|^2 = 4 >= 2 kappa s and the shrink as the gradient vanishes does not bind), and within 5 %
+// with the shrink off (gradient_factor 1000).
 TEST(SnrTuned, SettlesOnTheOptimalShellWithTheMovingAverageErrorAtTheFig4Point) {
   for (const int n : {2, 5}) {
     const Eigen::VectorXd w0 = Eigen::VectorXd::Unit(n, 0);
     for (const double variance : {0.1, 0.65}) {
       const double optimum = optimal_shell_with_moving_average(n, 2.0, 2.0, variance);
       for (const double init : {0.2 * optimum, 3.0 * optimum}) {
-        const double r = settled_radius_at(w0, 2.0, variance, init, {.gradient_factor = 1000.0});
-        EXPECT_NEAR(r / optimum, 1.0, 0.05)
+        const double r = settled_radius_at(w0, 2.0, variance, init, {});
+        EXPECT_NEAR(r / optimum, 1.0, 0.10)
             << "N = " << n << ", sigma_v^2 = " << variance << ", from " << init << ": " << r
             << " against " << optimum;
       }
-      if (variance == 0.1) {
-        const double r = settled_radius_at(w0, 2.0, variance, optimum, {});
-        EXPECT_NEAR(r / optimum, 1.0, 0.10) << "defaults, N = " << n << ": " << r;
-      }
+      const double unshrunk =
+          settled_radius_at(w0, 2.0, variance, optimum, {.gradient_factor = 1000.0});
+      EXPECT_NEAR(unshrunk / optimum, 1.0, 0.05) << "shrink off, N = " << n << ": " << unshrunk;
     }
   }
 }

@@ -42,10 +42,13 @@ struct SnrTunedParams {
   /// Per update, log r moves by `gain` times log(target / r), at most `max_change`.
   double gain = 0.2;
   double max_change = 0.05;
-  /// The gradient's radius is this many times |g| / kappa (the window's mean gradient
-  /// underestimates |g| while w moves; a factor above 1 compensates, at the cost of more
-  /// exploration near the optimum: on MockPlate 2 made the measured reward worse).
-  double gradient_factor = 1.0;
+  /// The gradient's radius is this many times |g| / kappa. Above 1 it is a margin for the
+  /// estimators' noise: where |g| / kappa and r_snr are about equal, the smaller of the two noisy
+  /// estimates lies below both (with 1 the radius settled 11-16 % below snr::optimal_shell() on
+  /// the Fig. 4 bowl at sigma_v^2 = 0.65, with 1.2 within 6 %; docs/snr.md), and the window's
+  /// mean gradient underestimates |g| while w moves. It costs exploration near the optimum: on
+  /// MockPlate 2 made the measured reward worse, 1.2 changed it by less than the seeds' spread.
+  double gradient_factor = 1.2;
   /// The curvature counts only where it is this many standard errors above 0; below, the radius
   /// grows (without curvature the SNR grows with the radius, snr::optimal_shell()). 0: any
   /// positive estimate counts (on MockPlate 2 kept the radius too large near the optimum).
@@ -105,8 +108,12 @@ struct SnrEstimate {
 ///
 /// from exponentially weighted estimates over the last `window` trials of the noise s^2, the
 /// curvature kappa along the sampled directions (from the dithered radius) and the gradient
-/// |g|^2 (SnrEstimate). With `normalize_reward`, the step is eta (J - b) / rms(J - b) z. The
-/// estimators' state is part of save()/load(). It asks and tells as WeightPerturbation does.
+/// |g|^2 (SnrEstimate). With gradient_factor 1, r_grad < r_snr exactly where |g|^2 < 2 kappa s,
+/// where sec. 5.3's phi at r_snr exceeds (N + 2) / 2: where the gradient is larger, the target is
+/// snr::optimal_shell()'s radius of the local model, with the moving-average baseline's own error
+/// in s (docs/snr.md, "The tuned radius on the Fig. 4 bowl": the defaults settle within 6 % of it
+/// there). With `normalize_reward`, the step is eta (J - b) / rms(J - b) z. The estimators' state
+/// is part of save()/load(). It asks and tells as WeightPerturbation does.
 template <int N = Dynamic, Baseline B = MovingAverageBaseline>
 class SnrTunedWeightPerturbation {
  public:
