@@ -304,10 +304,12 @@ struct SweepSums {
 
 /// The update powers of every (scale, noise) cell from pooled sums: the target means, corrected
 /// by the least-squares control-variate fit when there are controls (refitted on whatever sums it
-/// is given, so the jackknife sees the fit's own variability), combined per noise level.
-inline std::vector<snr::UpdatePower> sweep_powers(const SweepSums& s,
-                                                  std::span<const double> noise_stds,
-                                                  bool exact_noise) {
+/// is given, so the jackknife sees the fit's own variability), combined per noise level. A
+/// template (Sums is SweepSums) only so that a translation unit that never runs a sweep does not
+/// compile Eigen's LDLT: that took 1.1 s of every compile that includes <wpg/wpg.hpp>.
+template <class Sums>
+std::vector<snr::UpdatePower> sweep_powers(const Sums& s, std::span<const double> noise_stds,
+                                           bool exact_noise) {
   const Index per_scale = s.targets.rows();
   const Index scales = s.targets.cols();
   const Index vectors = exact_noise ? 1 : 2;
