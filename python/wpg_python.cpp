@@ -77,8 +77,9 @@ AnyBaseline any_baseline(const py::handle& object) {
                                         "MovingAverageBaseline or an EvaluatedBaseline");
 }
 
-/// A std::variant of samplers or of baselines as one model of their concept: every call goes to
-/// the alternative held, so the draws, values and saved text are exactly that alternative's.
+/// A std::variant of samplers, of baselines or of optimisers as one model of their concept: every
+/// call goes to the alternative held, so the draws, values and saved text are exactly that
+/// alternative's.
 /// WeightPerturbation is then compiled for one sampler type and two baseline types instead of
 /// every combination.
 template <class Variant>
@@ -132,16 +133,16 @@ static_assert(wpg::Baseline<HeldBaseline>);
 
 /// WeightPerturbation over a dynamic dimension whose sampler and baseline are chosen at run time:
 /// an AskTellOptimizer the Learner takes, and wpg.WeightPerturbation in Python.
-class AnyWeightPerturbation {
+class AnyWeightPerturbation
+    : Held<std::variant<wpg::WeightPerturbation<HeldSampler, HeldBaseline>,
+                        wpg::WeightPerturbation<HeldSampler, wpg::EvaluatedBaseline>>> {
  public:
-  using Variant = std::variant<wpg::WeightPerturbation<HeldSampler, HeldBaseline>,
-                               wpg::WeightPerturbation<HeldSampler, wpg::EvaluatedBaseline>>;
   using Params = wpg::WeightPerturbationParams<wpg::Dynamic>;
 
   AnyWeightPerturbation(const VectorXd& w0, const AnySampler& sampler, const Params& params,
                         const AnyBaseline& baseline)
-      : m_wp(std::visit(
-            [&](const auto& b) -> Variant {
+      : Held{std::visit(
+            [&](const auto& b) -> decltype(held) {
               using B = std::decay_t<decltype(b)>;
               if constexpr (B::evaluates_center)
                 return wpg::WeightPerturbation<HeldSampler, B>(w0, HeldSampler{{sampler}}, params,
@@ -150,16 +151,11 @@ class AnyWeightPerturbation {
                 return wpg::WeightPerturbation<HeldSampler, HeldBaseline>(
                     w0, HeldSampler{{sampler}}, params, HeldBaseline{{b}});
             },
-            baseline)) {}
+            baseline)} {}
 
-  template <class F>
-  decltype(auto) visit(F&& f) {
-    return std::visit(std::forward<F>(f), m_wp);
-  }
-  template <class F>
-  decltype(auto) visit(F&& f) const {
-    return std::visit(std::forward<F>(f), m_wp);
-  }
+  using Held::load;
+  using Held::save;
+  using Held::visit;
 
   const VectorXd& ask(wpg::Rng& rng) {
     return visit([&](auto& o) -> const VectorXd& { return o.ask(rng); });
@@ -205,15 +201,6 @@ class AnyWeightPerturbation {
   std::uint64_t updates() const {
     return visit([](const auto& o) { return o.updates(); });
   }
-  void save(std::ostream& os) const {
-    visit([&](const auto& o) { o.save(os); });
-  }
-  void load(std::istream& is) {
-    visit([&](auto& o) { o.load(is); });
-  }
-
- private:
-  Variant m_wp;
 };
 
 static_assert(wpg::AskTellOptimizer<AnyWeightPerturbation>);
