@@ -563,4 +563,55 @@ TEST(SnrMonteCarlo, BlockCostGivesThePerPointResultToTheBit) {
                    "antithetic shell");
 }
 
+// The control sums of a block, added entry by entry over the samples, equal the per-sample
+// updates h h^T (upper triangle), h t^T and h to the bit, for the shell's 4 and the
+// Gaussian's 15 controls, exact (4 targets) and drawn (6) noise, two scales, on top of
+// existing sums.
+template <int K, int T>
+void check_control_sums() {
+  constexpr wpg::Index kSamples = 37;
+  constexpr wpg::Index kScales = 2;
+  wpg::Rng rng(3);
+  auto normal = [&rng] {
+    return wpg::detail::standard_normal(rng, wpg::detail::normal_ziggurat());
+  };
+  Eigen::Matrix<double, K, Eigen::Dynamic> h(K, kSamples);
+  Eigen::Matrix<double, T, Eigen::Dynamic> t(T, kSamples * kScales);
+  h = h.unaryExpr([&](double) { return normal(); });
+  t = t.unaryExpr([&](double) { return normal(); });
+  Eigen::Matrix<double, K, 1> sum = Eigen::Matrix<double, K, 1>::Constant(0.25);
+  Eigen::Matrix<double, K, K> products = Eigen::Matrix<double, K, K>::Constant(0.5);
+  Eigen::Matrix<double, K, Eigen::Dynamic> cross =
+      Eigen::Matrix<double, K, Eigen::Dynamic>::Constant(K, T * kScales, 0.75);
+  Eigen::Matrix<double, K, 1> naive_sum = sum;
+  Eigen::Matrix<double, K, K> naive_products = products;
+  Eigen::Matrix<double, K, Eigen::Dynamic> naive_cross = cross;
+  for (wpg::Index i = 0; i < kSamples; ++i) {
+    for (int r = 0; r < K; ++r) {
+      naive_sum(r) += h(r, i);
+      for (int c = r; c < K; ++c)
+        naive_products(r, c) += h(r, i) * h(c, i);
+      for (wpg::Index k = 0; k < kScales; ++k)
+        for (int j = 0; j < T; ++j)
+          naive_cross(r, k * T + j) += h(r, i) * t(j, i * kScales + k);
+    }
+  }
+  wpg::detail::accumulate_controls(h, t, kSamples, sum, products, cross);
+  const std::string where = "K=" + std::to_string(K) + " T=" + std::to_string(T);
+  for (int r = 0; r < K; ++r) {
+    EXPECT_EQ(sum(r), naive_sum(r)) << where;
+    for (int c = 0; c < K; ++c)  // the lower triangle is left alone
+      EXPECT_EQ(products(r, c), c >= r ? naive_products(r, c) : 0.5) << where;
+    for (wpg::Index j = 0; j < T * kScales; ++j)
+      EXPECT_EQ(cross(r, j), naive_cross(r, j)) << where;
+  }
+}
+
+TEST(SnrMonteCarlo, BlockControlSumsEqualThePerSampleSumsToTheBit) {
+  check_control_sums<4, 4>();
+  check_control_sums<4, 6>();
+  check_control_sums<15, 4>();
+  check_control_sums<15, 6>();
+}
+
 }  // namespace

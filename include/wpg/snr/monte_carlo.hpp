@@ -233,7 +233,8 @@ struct Controls {
                 ((static_cast<double>(dim) + 2.0) * (static_cast<double>(dim) + 4.0))),
         a4_r_mean(3.0 * static_cast<double>(dim) * m.kappa3 / (static_cast<double>(dim) + 2.0)) {}
 
-  void operator()(double along, double sq_norm, Eigen::Matrix<double, K, 1>& h) const {
+  template <class Column>
+  void operator()(double along, double sq_norm, Column&& h) const {
     const double a = along * along_scale;
     const double a2 = a * a;
     const double a3 = a2 * a;
@@ -358,6 +359,55 @@ void score(Cost& c, const snr::PointBlock<Dim>& points, Index n, Eigen::VectorXd
   }
 }
 
+/// Adds the controls h_i of a block's m samples (the first m columns of `h`) to `sum`, their
+/// products h_i h_i^T to the upper triangle of `products` (the sums are symmetric; the caller
+/// fills in the rest) and h_i t_i^T to `cross` for every scale k (t_i of scale k is column
+/// i * scales + k of `t`). Every entry gets the terms of the per-sample updates in draw order,
+/// so the sums are the same to the bit. Looping over the samples inside each group of entries
+/// keeps the partial sums in registers instead of loading and storing all of them per sample;
+/// the groups (the columns c and K - 1 - c of the triangle; all T columns of a scale in `cross`
+/// when K T <= 24, else one) are long enough that the additions do not wait on each other.
+template <int K, int T>
+void accumulate_controls(const Eigen::Matrix<double, K, Eigen::Dynamic>& h,
+                         const Eigen::Matrix<double, T, Eigen::Dynamic>& t, Index m,
+                         Eigen::Matrix<double, K, 1>& sum, Eigen::Matrix<double, K, K>& products,
+                         Eigen::Matrix<double, K, Eigen::Dynamic>& cross) {
+  Eigen::Matrix<double, K, 1> partial = sum;
+  for (Index i = 0; i < m; ++i)
+    partial += h.col(i);
+  sum = partial;
+  [&]<int... Pair>(std::integer_sequence<int, Pair...>) {
+    (
+        [&] {
+          constexpr int kLeft = Pair;
+          constexpr int kRight = K - 1 - Pair;
+          Eigen::Matrix<double, kLeft + 1, 1> left = products.col(kLeft).template head<kLeft + 1>();
+          Eigen::Matrix<double, kRight + 1, 1> right =
+              products.col(kRight).template head<kRight + 1>();
+          for (Index i = 0; i < m; ++i) {
+            if constexpr (kLeft < kRight)
+              left += h.col(i).template head<kLeft + 1>() * h(kLeft, i);
+            right += h.col(i).template head<kRight + 1>() * h(kRight, i);
+          }
+          if constexpr (kLeft < kRight)
+            products.col(kLeft).template head<kLeft + 1>() = left;
+          products.col(kRight).template head<kRight + 1>() = right;
+        }(),
+        ...);
+  }
+  (std::make_integer_sequence<int, (K + 1) / 2>{});
+  constexpr int kGroup = K * T <= 24 ? T : 1;  // columns of `cross` per pass
+  const Index scales = cross.cols() / T;
+  for (Index k = 0; k < scales; ++k) {
+    for (Index j = 0; j < T; j += kGroup) {
+      Eigen::Matrix<double, K, kGroup> group = cross.template middleCols<kGroup>(k * T + j);
+      for (Index i = 0; i < m; ++i)
+        group.noalias() += h.col(i) * t.template block<kGroup, 1>(j, i * scales + k).transpose();
+      cross.template middleCols<kGroup>(k * T + j) = group;
+    }
+  }
+}
+
 /// What every batch of monte_carlo_sweep() shares.
 template <int Dim>
 struct SweepSetup {
@@ -408,7 +458,10 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
   Eigen::VectorXd values(block * scale_count);
   Vector<Dim> draw(dim);
   Vector<Dim> w(dim);
-  Eigen::Matrix<double, K, 1> h;
+  // The controls and targets of the block's samples (none without controls), summed after each
+  // block by accumulate_controls().
+  Eigen::Matrix<double, K, Eigen::Dynamic> h_block(K, K > 0 ? block : 0);
+  Eigen::Matrix<double, T, Eigen::Dynamic> t_block(T, K > 0 ? block * scale_count : 0);
   Eigen::Matrix<double, T, 1> t;
   for (std::uint64_t done = 0; done < count;) {
     const auto m = static_cast<Index>(std::min<std::uint64_t>(block, count - done));
@@ -427,14 +480,8 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
       const double v = noise(i);
       const double along1 = along(i);
       const double across1 = sq_norm(i) - along1 * along1;
-      if constexpr (K > 0) {
-        (*controls)(along1, sq_norm(i), h);
-        control_sum += h;
-        // The upper triangle only (the sum is symmetric), filled in below.
-        for (int col = 0; col < K; ++col)
-          for (int row = 0; row <= col; ++row)
-            control_products(row, col) += h(row) * h(col);
-      }
+      if constexpr (K > 0)
+        (*controls)(along1, sq_norm(i), h_block.col(i));
       for (Index k = 0; k < scale_count; ++k) {
         const double sk = scale[static_cast<std::size_t>(k)];
         const double y = values(i * scale_count + k) - baseline;
@@ -451,9 +498,11 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
         }
         targets.col(k) += t;
         if constexpr (K > 0)
-          cross.template middleCols<T>(k * T).noalias() += h * t.transpose();
+          t_block.col(i * scale_count + k) = t;
       }
     }
+    if constexpr (K > 0)
+      accumulate_controls(h_block, t_block, m, control_sum, control_products, cross);
     done += static_cast<std::uint64_t>(m);
   }
   SweepSums sums(T, V, dim, scale_count, K);
