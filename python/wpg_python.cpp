@@ -235,6 +235,11 @@ void load_text(T& object, const std::string& text) {
   object.load(is);
 }
 
+/// Makes a numpy view of a C++ buffer read-only, so Python cannot write into the buffer.
+void make_read_only(const py::array& view) {
+  py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+}
+
 /// The C++ values a Python rig's run() or stop() may return: None (success), a RigStatus or a
 /// RigFault.
 wpg::RigStatus rig_status(const py::object& result, const char* method) {
@@ -280,7 +285,7 @@ class PythonRig {
     const py::gil_scoped_acquire gil;
     py::array_t<double> view(static_cast<py::ssize_t>(setpoints.size()), setpoints.data(),
                              py::none());
-    py::detail::array_proxy(view.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+    make_read_only(view);
     try {
       return rig_status(
           m_rig.attr("run")(view, request, py::cast(&record, py::return_value_policy::reference)),
@@ -438,7 +443,7 @@ struct PythonBlockCost {
     constexpr auto kItem = static_cast<py::ssize_t>(sizeof(double));
     py::array_t<double> view({rows, dim}, {points.outerStride() * kItem, kItem}, points.data(),
                              py::none());
-    view.attr("setflags")(py::arg("write") = false);
+    make_read_only(view);
     const auto out =
         py::array_t<double, py::array::c_style | py::array::forcecast>::ensure((*cost)(view));
     if (!out || out.ndim() != 1 || out.shape(0) != rows)
