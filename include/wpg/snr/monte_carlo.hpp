@@ -447,7 +447,8 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
   const auto scale_count = static_cast<Index>(scale.size());
   Eigen::Matrix<double, T, Eigen::Dynamic> targets =
       Eigen::Matrix<double, T, Eigen::Dynamic>::Zero(T, scale_count);
-  Eigen::MatrixXd update = Eigen::MatrixXd::Zero(dim, V * scale_count);
+  Eigen::Matrix<double, Dim, Eigen::Dynamic> update =
+      Eigen::Matrix<double, Dim, Eigen::Dynamic>::Zero(dim, V * scale_count);
   Eigen::Matrix<double, K, 1> control_sum = Eigen::Matrix<double, K, 1>::Zero();
   Eigen::Matrix<double, K, K> control_products = Eigen::Matrix<double, K, K>::Zero();
   Eigen::Matrix<double, K, Eigen::Dynamic> cross =
