@@ -420,7 +420,10 @@ void plot(const Options& o, const P& stroke, const typename P::Parameters& w0,
 
 /// The bounds of --radius auto, as fractions of |w|.
 constexpr double kMinAutoRadius = 0.002;
-constexpr double kMaxAutoRadius = 0.5;
+constexpr double kMaxAutoRadius = 0.3;
+/// The window of --normalize-reward with a fixed radius: the one it had before --radius auto's
+/// went to 60 trials, so that its logs do not change.
+constexpr double kNormalizeWindow = 40.0;
 
 /// Any of wpg-learn's optimisers (shell or Gaussian sampling, with or without a baseline, the
 /// SNR-tuned radius) as one type of the AskTellOptimizer concept, so that the Learner is compiled
@@ -588,8 +591,10 @@ int learn_stroke(Rig& rig, const Options& o, const P& stroke, const typename P::
                         wpg::MovingAverageBaseline(*parse_baseline(o.baseline))},
                        {.tune_radius = o.auto_radius,
                         .normalize_reward = o.normalize_reward,
+                        .window = o.auto_radius ? wpg::SnrTunedParams{}.window : kNormalizeWindow,
                         .min_radius = kMinAutoRadius * norm,
-                        .max_radius = kMaxAutoRadius * norm}));
+                        .max_radius = kMaxAutoRadius * norm,
+                        .adapt_step = o.auto_radius}));
     }
     const auto with_baseline = [&](auto sampler) {
       using S = decltype(sampler);

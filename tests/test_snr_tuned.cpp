@@ -170,12 +170,48 @@ TEST(SnrTuned, ItsEstimatorStateSurvivesSaveAndLoad) {
   }
   EXPECT_EQ(a.parameters(), b.parameters());
   EXPECT_EQ(a.radius(), b.radius());
+  EXPECT_NE(a.learning_rate(), 0.05);  // the step adaptation's state was restored, not idle
+  EXPECT_EQ(a.learning_rate(), b.learning_rate());
   std::stringstream corrupt("wpg.weight_perturbation 2\n");
   EXPECT_THROW(b.load(corrupt), wpg::FormatError);
   EXPECT_EQ(a.parameters(), b.parameters());
 }
 
+/// eta after `trials` updates of the step adaptation alone (the radius fixed at 0.1, the reward
+/// normalised) on J(w) = reward(w) + v, v ~ N(0, 0.1^2), from w0 = (1, 0, 0, 0, 0).
+template <class Reward>
+double adapted_learning_rate(Reward reward, int trials) {
+  using Tuned = wpg::SnrTunedWeightPerturbation<5>;
+  Tuned tuned(Tuned::Inner(wpg::Vector<5>::Unit(0), wpg::ShellSampler<5>(0.1),
+                           {.learning_rate = 0.1, .goal = wpg::Goal::maximize},
+                           wpg::MovingAverageBaseline(0.2)),
+              {.tune_radius = false});
+  wpg::Rng rng(3);
+  std::mt19937_64 noise_rng(9);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  for (int t = 0; t < trials; ++t)
+    EXPECT_TRUE(tuned.try_tell(reward(tuned.ask(rng)) + noise(noise_rng)));
+  return tuned.learning_rate();
+}
+
+// Cumulative step-size adaptation (docs/learning.md, "The step length"): on a reward that only
+// rises along one direction, successive updates agree (E[u] = r g / (N rms) != 0), |p|^2
+// exceeds its uncorrelated length and eta grows to its bound; at the top of a bowl, successive
+// steps of the AR(1) walk about the optimum are anticorrelated (lag-1 correlation -a / 2) and
+// eta shrinks below where it started; with the adaptation off it stays.
+TEST(SnrTuned, TheStepGrowsWhileTheUpdatesAgreeAndShrinksAtTheOptimum) {
+  const auto slope = [](const wpg::Vector<5>& w) { return 3.0 * w(1); };
+  const auto bowl = [](const wpg::Vector<5>& w) {
+    return -(w - wpg::Vector<5>::Unit(0)).squaredNorm();
+  };
+  const double max = wpg::SnrTunedParams{}.max_step_factor * 0.1;
+  EXPECT_NEAR(adapted_learning_rate(slope, 200), max, 1e-12);
+  EXPECT_LT(adapted_learning_rate(bowl, 2000), 0.05);
+}
+
 TEST(SnrTuned, RejectsBadParameters) {
+  EXPECT_THROW(wpg::SnrTunedParams{.step_path = 0.0}.validate(), wpg::InvalidArgument);
+  EXPECT_THROW(wpg::SnrTunedParams{.max_step_factor = 0.5}.validate(), wpg::InvalidArgument);
   EXPECT_THROW(wpg::SnrTunedParams{.window = 2.0}.validate(), wpg::InvalidArgument);
   EXPECT_THROW(wpg::SnrTunedParams{.dither = 0.0}.validate(), wpg::InvalidArgument);
   EXPECT_NO_THROW((wpg::SnrTunedParams{.tune_radius = false, .dither = 0.0}.validate()));

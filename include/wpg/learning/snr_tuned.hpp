@@ -33,8 +33,10 @@ struct SnrTunedParams {
   /// Divide the step by the running RMS of J - b, so that dw = eta (J - b) / rms(J - b) z does
   /// not change when the reward is multiplied by a constant.
   bool normalize_reward = true;
-  /// Effective number of trials of the exponentially weighted estimators (the window).
-  double window = 40.0;
+  /// Effective number of trials of the exponentially weighted estimators (the window). 60 with
+  /// the step adaptation: with 40, MockPlate's measured reward over the last 50 trials was lower
+  /// (docs/learning.md).
+  double window = 60.0;
   /// The radius alternates between r (1 + dither) and r (1 - dither) in the pattern + - - +
   /// (which cancels a linear drift of J over each four trials), so that the curvature along the
   /// sampled directions shows in the difference of their rewards.
@@ -59,6 +61,17 @@ struct SnrTunedParams {
   /// Absolute bounds on the radius r.
   double min_radius = 1e-6;
   double max_radius = 1e6;
+  /// Adapt the step length eta from the consistency of successive updates (cumulative step-size
+  /// adaptation, docs/learning.md): eta grows while the updates agree and shrinks while they
+  /// cancel, independently of the radius.
+  bool adapt_step = true;
+  /// The rate c of the smoothed path of the updates (its window is about 1 / c trials).
+  double step_path = 0.1;
+  /// Per update, log eta moves by c / (2 step_damping) (|p|^2 / E|p|^2 - 1).
+  double step_damping = 1.0;
+  /// eta stays within [min_step_factor, max_step_factor] times its initial value.
+  double min_step_factor = 0.1;
+  double max_step_factor = 3.0;
 
   void validate() const {
     constexpr const char* kWho = "SnrTunedParams";
@@ -76,6 +89,10 @@ struct SnrTunedParams {
     detail::require_positive(kWho, "max_radius", max_radius);
     if (!(min_radius < max_radius))
       detail::fail(kWho, "min_radius", "< max_radius = " + detail::to_text(max_radius), min_radius);
+    detail::require_in_closed(kWho, "step_path", step_path, 1e-3, 1.0);
+    detail::require_positive(kWho, "step_damping", step_damping);
+    detail::require_in_closed(kWho, "min_step_factor", min_step_factor, 1e-6, 1.0);
+    detail::require_in_closed(kWho, "max_step_factor", max_step_factor, 1.0, 1e6);
   }
 };
 
@@ -136,6 +153,7 @@ class SnrTunedWeightPerturbation {
     }
     m_g_even.setZero(m_inner.parameters().size());
     m_g_odd.setZero(m_inner.parameters().size());
+    m_path.setZero(m_inner.parameters().size());
   }
 
   template <std::uniform_random_bit_generator G>
@@ -155,11 +173,14 @@ class SnrTunedWeightPerturbation {
     const bool has_baseline = m_inner.baseline().value().has_value();
     const double b = m_inner.baseline().value().value_or(value);
     const double d = value - b;
+    const double eta = learning_rate();
     if (m_params.normalize_reward) {
       // The scale including this trial: the first step is then eta sign(J - b) z.
       const double w = decay() * m_weight + 1.0;
       const double mean_d2 = (decay() * m_sum_d2 + d * d) / w;
-      m_inner.set_learning_rate(mean_d2 > 0.0 ? m_eta / std::sqrt(mean_d2) : m_eta);
+      m_inner.set_learning_rate(mean_d2 > 0.0 ? eta / std::sqrt(mean_d2) : eta);
+    } else if (m_params.adapt_step) {
+      m_inner.set_learning_rate(eta);
     }
     const VectorType z = m_inner.perturbation();
     if (!m_inner.try_tell(value))
@@ -176,6 +197,9 @@ class SnrTunedWeightPerturbation {
   double radius() const noexcept { return m_radius; }
   /// The radius of the pending or last trial, r (1 +- dither).
   double trial_radius() const noexcept { return m_trial_radius; }
+  /// eta for the next update (before the reward normalisation): the initial one times the step
+  /// adaptation's factor.
+  double learning_rate() const noexcept { return m_eta * m_step_factor; }
   const Inner& inner() const noexcept { return m_inner; }
   const SnrTunedParams& params() const noexcept { return m_params; }
 
@@ -215,7 +239,7 @@ class SnrTunedWeightPerturbation {
 
   void save(std::ostream& os) const {
     m_inner.save(os);
-    os << "wpg.snr_tuned 1\n";
+    os << "wpg.snr_tuned 2\n";
     detail::write_scalar(os, "radius", m_radius);
     detail::write_scalar(os, "trial_radius", m_trial_radius);
     detail::write_count(os, "told", m_told);
@@ -228,6 +252,9 @@ class SnrTunedWeightPerturbation {
     detail::write_scalar(os, "weight_odd", m_weight_odd);
     detail::write_vector(os, "g_even", m_g_even);
     detail::write_vector(os, "g_odd", m_g_odd);
+    detail::write_scalar(os, "step_factor", m_step_factor);
+    detail::write_scalar(os, "path_expected", m_path_expected);
+    detail::write_vector(os, "path", m_path);
   }
 
   /// Restores a state written by save() into an object built with the same parameters. Throws
@@ -235,7 +262,7 @@ class SnrTunedWeightPerturbation {
   void load(std::istream& is) {
     SnrTunedWeightPerturbation next = *this;
     next.m_inner.load(is);
-    if (detail::read_count_field(is, "wpg.snr_tuned") != 1)
+    if (detail::read_count_field(is, "wpg.snr_tuned") != 2)
       throw FormatError("state: unsupported wpg.snr_tuned version");
     next.m_radius = detail::read_scalar(is, "radius");
     next.m_trial_radius = detail::read_scalar(is, "trial_radius");
@@ -249,16 +276,24 @@ class SnrTunedWeightPerturbation {
     next.m_weight_odd = detail::read_scalar(is, "weight_odd");
     detail::read_vector(is, "g_even", next.m_g_even);
     detail::read_vector(is, "g_odd", next.m_g_odd);
+    next.m_step_factor = detail::read_scalar(is, "step_factor");
+    next.m_path_expected = detail::read_scalar(is, "path_expected");
+    detail::read_vector(is, "path", next.m_path);
     const double values[] = {next.m_trial_radius, next.m_weight,     next.m_weight_sq,
                              next.m_sum_d2,       next.m_sum_sign_d, next.m_sum_sign_r2,
-                             next.m_weight_even,  next.m_weight_odd};
+                             next.m_weight_even,  next.m_weight_odd, next.m_step_factor,
+                             next.m_path_expected};
     const bool finite = std::all_of(std::begin(values), std::end(values),
                                     [](double v) { return std::isfinite(v); });
     if (!finite ||
         !(next.m_radius >= m_params.min_radius && next.m_radius <= m_params.max_radius) ||
         !(next.m_trial_radius > 0.0) || next.m_weight < 0.0 || next.m_sum_d2 < 0.0 ||
-        next.m_g_even.size() != m_g_even.size() || next.m_g_odd.size() != m_g_odd.size() ||
-        !next.m_g_even.allFinite() || !next.m_g_odd.allFinite()) {
+        !(next.m_step_factor >= m_params.min_step_factor &&
+          next.m_step_factor <= m_params.max_step_factor) ||
+        next.m_path_expected < 0.0 || next.m_path.size() != m_path.size() ||
+        !next.m_path.allFinite() || next.m_g_even.size() != m_g_even.size() ||
+        next.m_g_odd.size() != m_g_odd.size() || !next.m_g_even.allFinite() ||
+        !next.m_g_odd.allFinite()) {
       throw FormatError("state: wpg.snr_tuned holds values that do not fit this object");
     }
     *this = std::move(next);
@@ -295,6 +330,8 @@ class SnrTunedWeightPerturbation {
       m_g_odd = lambda * m_g_odd + (goal * n * d / r2) * z;
     }
     ++m_told;
+    if (m_params.adapt_step)
+      adapt_step(goal * d / m_trial_radius, z);
     if (!m_params.tune_radius || m_weight < 4.0)
       return;
     const SnrEstimate e = estimate();
@@ -307,6 +344,24 @@ class SnrTunedWeightPerturbation {
                                    -m_params.max_change, m_params.max_change);
     if (std::isfinite(step))
       m_radius = std::clamp(m_radius * std::exp(step), m_params.min_radius, m_params.max_radius);
+  }
+
+  /// Cumulative step-size adaptation on the update directions u = (J - b) z / r_i (signed as
+  /// improvements): the path p = (1 - c) p + sqrt(c (2 - c)) u and the length it would have if
+  /// the u were uncorrelated, E|p|^2 = (1 - c)^2 E|p|^2 + c (2 - c) |u|^2; eta grows where
+  /// |p|^2 is longer, shrinks where it is shorter.
+  void adapt_step(double scale, const VectorType& z) {
+    const double c = m_params.step_path;
+    const double keep = 1.0 - c;
+    m_path = keep * m_path + (std::sqrt(c * (2.0 - c)) * scale) * z;
+    m_path_expected =
+        keep * keep * m_path_expected + c * (2.0 - c) * scale * scale * z.squaredNorm();
+    if (!(m_path_expected > 0.0))
+      return;
+    const double change =
+        c / (2.0 * m_params.step_damping) * (m_path.squaredNorm() / m_path_expected - 1.0);
+    m_step_factor = std::clamp(m_step_factor * std::exp(change), m_params.min_step_factor,
+                               m_params.max_step_factor);
   }
 
   Inner m_inner;
@@ -324,6 +379,9 @@ class SnrTunedWeightPerturbation {
   double m_weight_odd = 0.0;
   VectorType m_g_even;
   VectorType m_g_odd;
+  double m_step_factor = 1.0;
+  double m_path_expected = 0.0;
+  VectorType m_path;
 };
 
 static_assert(AskTellOptimizer<SnrTunedWeightPerturbation<5>>);
