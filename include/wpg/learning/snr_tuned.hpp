@@ -1,8 +1,9 @@
 /// @file
 /// @brief Shell weight perturbation whose radius is tuned online from the trials themselves
 /// towards the SNR-optimal one of paper sec. 5.4 (snr::optimal_shell), shrunk as the gradient
-/// vanishes, and whose step is normalised by a running estimate of the reward's scale.
-/// Derivation and biases: docs/learning.md, "The SNR-tuned radius".
+/// vanishes, whose step is normalised by a running estimate of the reward's scale, and whose
+/// step length adapts to the consistency of successive updates. Derivation and biases:
+/// docs/learning.md, "The SNR-tuned radius".
 #pragma once
 
 #include <algorithm>
@@ -129,8 +130,16 @@ struct SnrEstimate {
 /// where sec. 5.3's phi at r_snr exceeds (N + 2) / 2: where the gradient is larger, the target is
 /// snr::optimal_shell()'s radius of the local model, with the moving-average baseline's own error
 /// in s (docs/snr.md, "The tuned radius on the Fig. 4 bowl": the defaults settle within 6 % of it
-/// there). With `normalize_reward`, the step is eta (J - b) / rms(J - b) z. The estimators' state
-/// is part of save()/load(). It asks and tells as WeightPerturbation does.
+/// there). With `normalize_reward`, the step is eta (J - b) / rms(J - b) z. With `adapt_step`,
+/// eta itself follows the consistency of successive updates (cumulative step-size adaptation):
+///
+///     p <- (1 - c) p + sqrt(c (2 - c)) u,  q <- (1 - c)^2 q + c (2 - c) |u|^2,
+///     log eta <- log eta + c / (2 step_damping) (|p|^2 / q - 1),
+///
+/// u = (J - b) z / r_i, c = step_path: q is E|p|^2 for uncorrelated updates, so eta grows while
+/// the updates agree (the approach) and shrinks while they cancel (the walk about an optimum),
+/// within [min_step_factor, max_step_factor] of its initial value. The estimators' state (the
+/// path's included) is part of save()/load(). It asks and tells as WeightPerturbation does.
 template <int N = Dynamic, Baseline B = MovingAverageBaseline>
 class SnrTunedWeightPerturbation {
  public:
