@@ -49,48 +49,49 @@ void expect_covers(const wpg::snr::Estimate& e, double truth, const std::string&
   EXPECT_LT(e.standard_error, 0.1 * truth) << what << ": interval uselessly wide";
 }
 
-template <int N>
-void check_grid_point(double curvature, double noise_var, double baseline_error, double magnitude,
-                      std::uint64_t seed) {
+// The dimension is a run-time value (the samplers of wpg::Dynamic size): each fixed size would
+// compile the whole estimator once more.
+void check_grid_point(int n, double curvature, double noise_var, double baseline_error,
+                      double magnitude, std::uint64_t seed) {
   const double g_norm = 1.2;
   // w0 = 0 and centre -g/h give gradient g = h (w0 - centre); h = 0 uses the plane.
-  wpg::Vector<N> g = wpg::Vector<N>::Zero();
+  VectorX g = VectorX::Zero(n);
   g(0) = 0.6 * g_norm;
-  g(N - 1) = 0.8 * g_norm;
-  const wpg::Vector<N> w0 = wpg::Vector<N>::Zero();
-  const QuadraticModel model{.dim = N,
+  g(n - 1) = 0.8 * g_norm;
+  const VectorX w0 = VectorX::Zero(n);
+  const QuadraticModel model{.dim = n,
                              .gradient_norm = g_norm,
                              .curvature = curvature,
                              .noise_variance = noise_var,
                              .baseline_error = baseline_error};
-  MonteCarloParams<N> params{.samples = 40000,
-                             .seed = seed,
-                             .batches = 40,
-                             .threads = 2,
-                             .noise_std = std::sqrt(noise_var),
-                             .interval_z = kZ};
+  MonteCarloParams<wpg::Dynamic> params{.samples = 40000,
+                                        .seed = seed,
+                                        .batches = 40,
+                                        .threads = 2,
+                                        .noise_std = std::sqrt(noise_var),
+                                        .interval_z = kZ};
   params.gradient = g;
-  const std::string where = "N=" + std::to_string(N) + " h=" + std::to_string(curvature) +
+  const std::string where = "N=" + std::to_string(n) + " h=" + std::to_string(curvature) +
                             " noise=" + std::to_string(noise_var) +
                             " e=" + std::to_string(baseline_error) +
                             " m=" + std::to_string(magnitude);
   auto run = [&](const auto& sampler) {
     if (curvature == 0.0) {
       params.baseline = 0.0 - baseline_error;  // J(w0) = 0
-      return wpg::snr::monte_carlo(sampler, Plane<N>{g}, w0, params);
+      return wpg::snr::monte_carlo(sampler, Plane<wpg::Dynamic>{g}, w0, params);
     }
-    const Bowl<N> bowl{-g / curvature, curvature};
+    const Bowl<wpg::Dynamic> bowl{-g / curvature, curvature};
     params.baseline = bowl(w0) - baseline_error;
     return wpg::snr::monte_carlo(sampler, bowl, w0, params);
   };
-  const auto shell = run(wpg::ShellSampler<N>(magnitude));
+  const auto shell = run(wpg::ShellSampler<>(n, magnitude));
   expect_covers(shell.snr, wpg::snr::snr(wpg::snr::shell_update_power(model, magnitude)),
                 "shell " + where);
   expect_covers(shell.snr_about_mean,
                 wpg::snr::snr_about_mean(wpg::snr::shell_update_power(model, magnitude)),
                 "shell about-mean " + where);
-  const double sigma = magnitude / std::sqrt(static_cast<double>(N));
-  const auto gauss = run(wpg::GaussianSampler<N>(sigma));
+  const double sigma = magnitude / std::sqrt(static_cast<double>(n));
+  const auto gauss = run(wpg::GaussianSampler<>(n, sigma));
   expect_covers(gauss.snr, wpg::snr::snr(wpg::snr::gaussian_update_power(model, sigma)),
                 "gaussian " + where);
   expect_covers(gauss.snr_about_mean,
@@ -103,13 +104,13 @@ TEST(SnrMonteCarlo, AgreesWithEveryClosedFormOverAGrid) {
   for (double curvature : {0.0, 2.0}) {
     for (double noise_var : {0.0, 0.4}) {
       for (double magnitude : {0.3, 1.2}) {
-        check_grid_point<2>(curvature, noise_var, 0.0, magnitude, ++seed);
-        check_grid_point<5>(curvature, noise_var, 0.0, magnitude, ++seed);
+        check_grid_point(2, curvature, noise_var, 0.0, magnitude, ++seed);
+        check_grid_point(5, curvature, noise_var, 0.0, magnitude, ++seed);
       }
     }
   }
-  check_grid_point<3>(2.0, 0.1, 0.5, 0.7, ++seed);    // baseline below J(w0)
-  check_grid_point<3>(-1.0, 0.1, -0.3, 0.7, ++seed);  // concave, baseline above J(w0)
+  check_grid_point(3, 2.0, 0.1, 0.5, 0.7, ++seed);    // baseline below J(w0)
+  check_grid_point(3, -1.0, 0.1, -0.3, 0.7, ++seed);  // concave, baseline above J(w0)
 }
 
 TEST(SnrMonteCarlo, NoiselessFirstOrderGaussianGivesEq12) {
@@ -141,23 +142,23 @@ TEST(SnrMonteCarlo, AntitheticPairsKeepTheMarginalSnr) {
   // the batch-means interval stays valid although consecutive draws are dependent.
   const QuadraticModel model{
       .dim = 3, .gradient_norm = 1.0, .curvature = 2.0, .noise_variance = 0.2};
-  wpg::Vector<3> g(1.0, 0.0, 0.0);
-  const Bowl<3> bowl{-g / 2.0, 2.0};
-  MonteCarloParams<3> params{
+  const VectorX g = VectorX::Unit(3, 0);
+  const Bowl<wpg::Dynamic> bowl{-g / 2.0, 2.0};
+  MonteCarloParams<wpg::Dynamic> params{
       .samples = 40000, .seed = 3, .batches = 40, .noise_std = std::sqrt(0.2), .interval_z = kZ};
-  const auto r = wpg::snr::monte_carlo(wpg::Antithetic(wpg::GaussianSampler<3>(0.4)), bowl,
-                                       wpg::Vector<3>::Zero(), params);
+  const auto r = wpg::snr::monte_carlo(wpg::Antithetic(wpg::GaussianSampler<>(3, 0.4)), bowl,
+                                       VectorX::Zero(3), params);
   expect_covers(r.snr, wpg::snr::snr(wpg::snr::gaussian_update_power(model, 0.4)), "antithetic");
 }
 
 TEST(SnrMonteCarlo, FiniteDifferenceGradientMatchesTheGivenOne) {
-  wpg::Vector<4> g(0.5, -1.0, 0.25, 2.0);
-  const Bowl<4> bowl{wpg::Vector<4>(1.0, 2.0, -1.0, 0.5), 2.0};
-  const wpg::Vector<4> w0 = bowl.center + g / 2.0;
-  MonteCarloParams<4> params{.samples = 2000, .seed = 5, .batches = 10};
-  const auto fd = wpg::snr::monte_carlo(wpg::ShellSampler<4>(0.3), bowl, w0, params);
+  const wpg::Vector<5> g(0.5, -1.0, 0.25, 2.0, -0.75);
+  const Bowl<5> bowl{wpg::Vector<5>(1.0, 2.0, -1.0, 0.5, 0.0), 2.0};
+  const wpg::Vector<5> w0 = bowl.center + g / 2.0;
+  MonteCarloParams<5> params{.samples = 2000, .seed = 5, .batches = 10};
+  const auto fd = wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.3), bowl, w0, params);
   params.gradient = g;
-  const auto given = wpg::snr::monte_carlo(wpg::ShellSampler<4>(0.3), bowl, w0, params);
+  const auto given = wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.3), bowl, w0, params);
   EXPECT_NEAR(fd.snr.value, given.snr.value, 1e-8 * given.snr.value);
 }
 
@@ -181,68 +182,51 @@ TEST(SnrMonteCarlo, ReproducibleFromTheSeedForAnyThreadCount) {
 }
 
 TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
-  const auto bowl1 = [](const wpg::Vector<1>& w) { return w.squaredNorm(); };
+  const Bowl<wpg::Dynamic> bowl{VectorX::Zero(2), 2.0};
+  const wpg::ShellSampler<> unit(2, 1.0);
   expect_invalid_argument(
-      [&] { wpg::snr::monte_carlo(wpg::ShellSampler<1>(1.0), bowl1, wpg::Vector<1>::Ones()); },
+      [&] { wpg::snr::monte_carlo(wpg::ShellSampler<>(1, 1.0), bowl, VectorX::Ones(1)); },
       "sampler dim must be >= 2");
-  const Bowl<2> bowl{wpg::Vector<2>::Zero(), 2.0};
   // At the minimum the finite-difference gradient is zero: the SNR is undefined.
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Zero(2)); },
+                          "finite-difference gradient norm must be > 0");
+  MonteCarloParams<wpg::Dynamic> params;
+  params.gradient = VectorX::Zero(2);
   expect_invalid_argument(
-      [&] { wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Zero()); },
-      "finite-difference gradient norm must be > 0");
-  MonteCarloParams<2> params;
-  params.gradient = wpg::Vector<2>::Zero();
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
+      [&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
       "gradient norm must be > 0 (the SNR of eq. (5) is undefined at a zero gradient)");
-  params.gradient = wpg::Vector<2>(1.0, std::numeric_limits<double>::quiet_NaN());
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
-      "gradient[1] must be finite (got nan)");
+  params.gradient = VectorX::Unit(2, 0);
+  (*params.gradient)(1) = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
+                          "gradient[1] must be finite (got nan)");
   expect_invalid_argument([] { wpg::ShellSampler<2> bad(-1.0); },
                           "radius must be finite and > 0 (got -1)");
   expect_invalid_argument([] { wpg::GaussianSampler<2> bad(-0.1); }, "sigma");
   params.gradient.reset();
   params.samples = 10;
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
-      "samples must be >= 2 * batches");
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
+                          "samples must be >= 2 * batches");
   params = {.threads = 0};
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
-      "threads");
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
+                          "threads");
   params = {.block = 0};
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
-      "block must be >= 1 (got 0)");
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
+                          "block must be >= 1 (got 0)");
   params = {.noise_std = -1.0};
-  expect_invalid_argument(
-      [&] {
-        wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), bowl, wpg::Vector<2>::Ones(), params);
-      },
-      "noise_std");
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(unit, bowl, VectorX::Ones(2), params); },
+                          "noise_std");
 }
 
 TEST(SnrMonteCarlo, ExceptionsFromTheCostReachTheCaller) {
   int calls = 0;
-  const auto failing = [calls](const wpg::Vector<2>& w) mutable {
+  const auto failing = [calls](const VectorX& w) mutable {
     if (++calls > 10)
       throw std::runtime_error("rig offline");
     return w.sum();
   };
-  MonteCarloParams<2> params{.samples = 1000, .batches = 10, .threads = 2};
+  MonteCarloParams<wpg::Dynamic> params{.samples = 1000, .batches = 10, .threads = 2};
   EXPECT_THROW(
-      wpg::snr::monte_carlo(wpg::ShellSampler<2>(1.0), failing, wpg::Vector<2>::Zero(), params),
+      wpg::snr::monte_carlo(wpg::ShellSampler<>(2, 1.0), failing, VectorX::Zero(2), params),
       std::runtime_error);
 }
 
@@ -479,9 +463,9 @@ TEST(SnrMonteCarlo, VarianceReductionIsReproducibleForAnyThreadCount) {
 }
 
 TEST(SnrMonteCarlo, SweepRejectsBadGrids) {
-  const Bowl<2> bowl{wpg::Vector<2>::Zero(), 2.0};
-  const wpg::ShellSampler<2> unit(1.0);
-  const wpg::Vector<2> w0 = wpg::Vector<2>::Ones();
+  const Bowl<wpg::Dynamic> bowl{VectorX::Zero(2), 2.0};
+  const wpg::ShellSampler<> unit(2, 1.0);
+  const VectorX w0 = VectorX::Ones(2);
   expect_invalid_argument([&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {}, {0.0}); },
                           "scales must be at least one");
   expect_invalid_argument(
@@ -491,7 +475,7 @@ TEST(SnrMonteCarlo, SweepRejectsBadGrids) {
       "scale must be finite and > 0 (got -2)");
   expect_invalid_argument([&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {-0.1}); },
                           "noise std");
-  MonteCarloParams<2> params{.noise_std = 0.5};
+  MonteCarloParams<wpg::Dynamic> params{.noise_std = 0.5};
   expect_invalid_argument(
       [&] { wpg::snr::monte_carlo_sweep(unit, bowl, w0, {1.0}, {0.0}, params); },
       "noise_std must be 0 in a sweep");
