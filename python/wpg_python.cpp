@@ -1235,7 +1235,7 @@ void bind_snr(py::module_& snr) {
       [](const py::object& sampler_arg, const py::object& cost, const VectorXd& w0,
          std::uint64_t samples, std::uint64_t seed, wpg::Index batches, unsigned threads,
          double noise_std, std::optional<double> baseline, std::optional<VectorXd> gradient,
-         double fd_step, double interval_z) {
+         double fd_step, double interval_z, bool exact_noise, bool control_variates) {
         const wpg::snr::MonteCarloParams<> params{.samples = samples,
                                                   .seed = seed,
                                                   .batches = batches,
@@ -1244,7 +1244,9 @@ void bind_snr(py::module_& snr) {
                                                   .baseline = baseline,
                                                   .gradient = std::move(gradient),
                                                   .fd_step = fd_step,
-                                                  .interval_z = interval_z};
+                                                  .interval_z = interval_z,
+                                                  .exact_noise = exact_noise,
+                                                  .control_variates = control_variates};
         return std::visit(
             [&](const auto& sampler) {
               if (py::isinstance<QuadraticCost>(cost))
@@ -1260,8 +1262,10 @@ void bind_snr(py::module_& snr) {
       },
       "sampler"_a, "cost"_a, "w0"_a, py::kw_only(), "samples"_a = 100000, "seed"_a = 1,
       "batches"_a = 64, "threads"_a = 1, "noise_std"_a = 0.0, "baseline"_a = py::none(),
-      "gradient"_a = py::none(), "fd_step"_a = 1e-5, "interval_z"_a = 1.96,
-      "The Monte-Carlo SNR of the update at w0 (paper eqs. (5), (6), (13)). `cost` is a "
+      "gradient"_a = py::none(), "fd_step"_a = 1e-5, "interval_z"_a = 1.96, "exact_noise"_a = false,
+      "control_variates"_a = false,
+      "The Monte-Carlo SNR of the update at w0 (paper eqs. (5), (6), (13)). `exact_noise` and "
+      "`control_variates` reduce the variance (docs/snr.md, \"Variance reduction\"). `cost` is a "
       "snr.QuadraticCost (C++, `threads` honoured) or a Python callable that takes points as one "
       "read-only (M, N) array, M up to 4096 (a view valid during the call only: copy it to keep "
       "it), and returns their M values (on one thread; the result is the same for any `threads`).");

@@ -71,3 +71,25 @@ def test_python_cost_errors_propagate():
 
     with pytest.raises(KeyError, match="from the cost"):
         snr.monte_carlo(wpg.ShellSampler(3, 0.1), broken, np.zeros(3), samples=1000)
+
+
+def test_variance_reduction_switches():
+    model, cost, _ = quadratic_model_and_cost()
+    sampler = wpg.GaussianSampler(5, 0.2)
+    kwargs = dict(samples=50000, noise_std=0.2, seed=5)
+    plain = snr.monte_carlo(sampler, cost, np.zeros(5), **kwargs)
+    reduced = snr.monte_carlo(sampler, cost, np.zeros(5), exact_noise=True,
+                              control_variates=True, **kwargs)
+    exact = snr.snr(snr.gaussian_update_power(model, 0.2))
+    assert plain.snr.low <= exact <= plain.snr.high
+    # On a quadratic the Gaussian's estimate with exact noise and its 15 control variates is
+    # exact (docs/snr.md, "Control variates from the sampler's moments"): the closed form to rounding, where the plain
+    # estimate's standard error is 1 % of it.
+    assert plain.snr.standard_error > 1e-3 * exact
+    assert reduced.snr.value == pytest.approx(exact, rel=1e-12)
+    assert reduced.snr.standard_error < 1e-12 * exact
+    # The same value from a batched Python cost, to the bit, in the reduced modes too.
+    python = snr.monte_carlo(sampler, lambda w: cost(w), np.zeros(5), exact_noise=True,
+                             control_variates=True, **kwargs)
+    assert python.snr.value == reduced.snr.value
+    assert python.snr.standard_error == reduced.snr.standard_error
