@@ -48,9 +48,10 @@ struct SnrTunedParams {
   /// The gradient's radius is this many times |g| / kappa. Above 1 it is a margin for the
   /// estimators' noise: where |g| / kappa and r_snr are about equal, the smaller of the two noisy
   /// estimates lies below both (with 1 the radius settled 11-16 % below snr::optimal_shell() on
-  /// the Fig. 4 bowl at sigma_v^2 = 0.65, with 1.2 within 6 %; docs/snr.md), and the window's
-  /// mean gradient underestimates |g| while w moves. It costs exploration near the optimum: on
-  /// MockPlate 2 made the measured reward worse, 1.2 changed it by less than the seeds' spread.
+  /// the Fig. 4 bowl at sigma_v^2 = 0.65, with 1.2 within 6 %, both with the window of 40;
+  /// docs/snr.md), and the window's mean gradient underestimates |g| while w moves. It costs
+  /// exploration near the optimum: on MockPlate 2 made the measured reward worse, 1.2 changed it by
+  /// less than the seeds' spread.
   double gradient_factor = 1.2;
   /// The curvature counts only where it is this many standard errors above 0; below, the radius
   /// grows (without curvature the SNR grows with the radius, snr::optimal_shell()). 0: any
@@ -129,7 +130,7 @@ struct SnrEstimate {
 /// |g|^2 (SnrEstimate). With gradient_factor 1, r_grad < r_snr exactly where |g|^2 < 2 kappa s,
 /// where sec. 5.3's phi at r_snr exceeds (N + 2) / 2: where the gradient is larger, the target is
 /// snr::optimal_shell()'s radius of the local model, with the moving-average baseline's own error
-/// in s (docs/snr.md, "The tuned radius on the Fig. 4 bowl": the defaults settle within 6 % of it
+/// in s (docs/snr.md, "The tuned radius on the Fig. 4 bowl": the defaults settle within 5 % of it
 /// there). With `normalize_reward`, the step is eta (J - b) / rms(J - b) z. With `adapt_step`,
 /// eta itself follows the consistency of successive updates (cumulative step-size adaptation):
 ///
