@@ -16,34 +16,28 @@ if(WPG_BUILD_MICROBENCHMARKS)
 endif()
 
 # MockPlate tools: the figures of docs/mock-plate.md, the optimum search, and one plate served
-# over stdin/stdout for the CMA-ES comparison (benchmarks/cmaes_compare.py). Every tool links
-# wpg_tool: <wpg_tool.hpp> (the flag parser, --version, exit codes).
+# over stdin/stdout for the CMA-ES comparison (benchmarks/cmaes_compare.py). Every tool is a
+# wpg_add_tool (CMakeLists.txt): <wpg_tool.hpp> (the flag parser, --version, exit codes).
 foreach(tool IN ITEMS mock_plate_figures mock_plate_optimum mock_plate_serve)
-  add_executable(${tool} ${tool}.cpp)
-  target_link_libraries(${tool} PRIVATE wpg::wpg wpg_warnings wpg_tool)
+  wpg_add_tool(${tool} ${tool}.cpp)
 endforeach()
 
 # stroke_optimum: the best reward of each stroke parameterisation on the noise-free MockPlate
 # (docs/learning.md).
-add_executable(stroke_optimum stroke_optimum.cpp)
-target_link_libraries(stroke_optimum PRIVATE wpg::wpg wpg_warnings wpg_tool)
+wpg_add_tool(stroke_optimum stroke_optimum.cpp)
 
 # wpg-snr-curves: SNR against sampling magnitude, the analogue of paper Fig. 4 (docs/snr.md).
-add_executable(wpg-snr-curves snr_curves.cpp)
-target_link_libraries(wpg-snr-curves PRIVATE wpg::wpg wpg_warnings wpg_tool Threads::Threads)
+wpg_add_tool(wpg-snr-curves snr_curves.cpp)
 
 # reward_signals: the CSV behind docs/figures/reward_signals.png (docs/reward.md).
-add_executable(reward_signals reward_signals.cpp)
-target_link_libraries(reward_signals PRIVATE wpg::wpg wpg_warnings wpg_tool)
+wpg_add_tool(reward_signals reward_signals.cpp)
 
 # learning_curves: the paper's learning results (Figs. 5-7) on MockPlate (docs/learning.md).
-add_executable(learning_curves learning_curves.cpp)
-target_link_libraries(learning_curves PRIVATE wpg::wpg wpg_warnings wpg_tool)
+wpg_add_tool(learning_curves learning_curves.cpp)
 
 # stroke_waveforms: the knots and presets of SymmetricStroke (docs/guide.md) and the strokes of a
 # wpg-learn log (the README figure).
-add_executable(stroke_waveforms stroke_waveforms.cpp)
-target_link_libraries(stroke_waveforms PRIVATE wpg::wpg wpg_warnings wpg_tool)
+wpg_add_tool(stroke_waveforms stroke_waveforms.cpp)
 
 # Installed with wpg-learn and wpg-rig-sim (examples/CMakeLists.txt).
 if(WPG_INSTALL)
