@@ -6,5 +6,5 @@ cd "$(dirname "$0")/.."
 preset="${1:-dev}"
 bash scripts/setup.sh
 cmake --preset "$preset"
-cmake --build --preset "$preset"
+cmake --build --preset "$preset" --parallel "$(nproc)"
 ctest --preset "$preset" -j2
