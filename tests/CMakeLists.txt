@@ -15,14 +15,13 @@ set_source_files_properties(support/allocation_counter.cpp
 set_target_properties(wpg_tests PROPERTIES UNITY_BUILD ${WPG_UNITY_BUILD_TESTS}
                                            UNITY_BUILD_BATCH_SIZE 0)
 target_compile_definitions(wpg_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-# The dev preset compiles at -Og, which does not inline Eigen's fixed-size kernels; the suite's
-# statistical tests run them for millions of samples and took 27 CPU-s more than at -O1, more than
-# the 9 s -Og saves in compiling this program. So wpg_tests keeps -O1 in a -Og build
-# (docs/performance.md, "Building the tests").
-string(TOUPPER "${CMAKE_BUILD_TYPE}" build_type)
-if(" ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${build_type}} " MATCHES " -Og ")
-  target_compile_options(wpg_tests PRIVATE -O1)
-endif()
+# WPG_TESTS_CXX_FLAGS: flags for this program after the build type's. The dev preset compiles
+# at -Og and sets -O1 here: -Og does not inline Eigen's fixed-size kernels, and the suite's
+# statistical tests, which run them for millions of samples, took 27 CPU-s more than at -O1, more
+# than the 9 s -Og saves in compiling this program (docs/performance.md, "Building the tests").
+set(WPG_TESTS_CXX_FLAGS "" CACHE STRING "Compiler flags for wpg_tests after the build type's")
+separate_arguments(tests_cxx_flags UNIX_COMMAND "${WPG_TESTS_CXX_FLAGS}")
+target_compile_options(wpg_tests PRIVATE ${tests_cxx_flags})
 target_link_libraries(wpg_tests PRIVATE wpg::wpg wpg_warnings GTest::gtest_main Threads::Threads)
 gtest_discover_tests(wpg_tests DISCOVERY_MODE PRE_TEST
                      PROPERTIES ENVIRONMENT "WPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
