@@ -215,9 +215,14 @@ class TrialLog {
     std::string header_line, line;
     std::getline(in, header_line);
     const std::vector<std::string_view> names = split(header_line);  // views into header_line
+    // Not names[k] == "w" + std::to_string(d): GCC 12 at -O3 takes that insert for an
+    // out-of-bounds memcpy (-Wstringop-overflow, GCC PR 105329), an error with -Werror.
+    const auto is_weight = [](std::string_view column, Index d) {
+      return column.size() > 1 && column.front() == 'w' && column.substr(1) == std::to_string(d);
+    };
     Index dimension = 0;
     while (3 + static_cast<std::size_t>(dimension) < names.size() &&
-           names[3 + static_cast<std::size_t>(dimension)] == "w" + std::to_string(dimension + 1))
+           is_weight(names[3 + static_cast<std::size_t>(dimension)], dimension + 1))
       ++dimension;
     const std::size_t timing_at = 3 + 2 * static_cast<std::size_t>(dimension);
     const TrialLogColumns columns{

@@ -243,10 +243,16 @@ inline void check_trajectory(const RigInfo& info, std::span<const double> setpoi
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(setpoints[i]))
       detail::fail<TrajectoryRejected>(kWho, at(i), "finite", setpoints[i]);
-    if (!detail::within_limit(std::abs(setpoints[i]), lim.max_abs_z_m))
+    if (!detail::within_limit(std::abs(setpoints[i]), lim.max_abs_z_m)) {
+      // Appended, not "|" + at(i): GCC 12 at -O3 takes that insert for an overlapping memcpy
+      // (-Wrestrict, GCC PR 105329), an error with -Werror.
+      std::string magnitude = "|";
+      magnitude += at(i);
+      magnitude += '|';
       detail::fail<TrajectoryRejected>(
-          kWho, "|" + at(i) + "|",
-          "<= limits.max_abs_z_m = " + detail::to_text(lim.max_abs_z_m) + " m", setpoints[i]);
+          kWho, magnitude, "<= limits.max_abs_z_m = " + detail::to_text(lim.max_abs_z_m) + " m",
+          setpoints[i]);
+    }
   }
   const double fs = info.sample_rate_hz;
   const double start_velocity = (setpoints[0] - held_z_m) * fs;
