@@ -69,21 +69,19 @@ if(WPG_BUILD_BENCHMARKS OR WPG_BUILD_EXAMPLES)
   target_compile_features(wpg_tool PUBLIC cxx_std_20)
 
   # wpg_add_tool(NAME SOURCE...): a wpg executable. All of them compile with the same flags and
-  # share one precompiled header of <wpg/wpg.hpp> and <wpg/driver.hpp>, built with the first
-  # tool and reused by the others: parsing those headers and Eigen costs about 3 CPU-s per
-  # compile, loading the precompiled header about 1 (docs/performance.md, "Building the tests").
-  # GCC refuses a precompiled header built with other flags (-Winvalid-pch, an error with
-  # -Werror), so the flags cannot drift apart unnoticed.
+  # reuse one precompiled header of <wpg/wpg.hpp> and <wpg/driver.hpp>, owned by wpg_tool_pch
+  # (a target of its own, so that building one tool never builds another): parsing those
+  # headers and Eigen costs about 3 CPU-s per compile, loading the precompiled header about 1
+  # (docs/performance.md, "Building the tests"). GCC refuses a precompiled header built with
+  # other flags (-Winvalid-pch, an error with -Werror), so the flags cannot drift apart unnoticed.
+  set(WPG_TOOL_LIBRARIES wpg::wpg wpg_warnings wpg_tool Threads::Threads)
+  add_library(wpg_tool_pch OBJECT cmake/wpg_tool_pch.cpp)
+  target_link_libraries(wpg_tool_pch PRIVATE ${WPG_TOOL_LIBRARIES})
+  target_precompile_headers(wpg_tool_pch PRIVATE <wpg/wpg.hpp> <wpg/driver.hpp>)
   function(wpg_add_tool name)
     add_executable(${name} ${ARGN})
-    target_link_libraries(${name} PRIVATE wpg::wpg wpg_warnings wpg_tool Threads::Threads)
-    get_property(owner GLOBAL PROPERTY WPG_TOOL_PCH)
-    if(owner)
-      target_precompile_headers(${name} REUSE_FROM ${owner})
-    else()
-      target_precompile_headers(${name} PRIVATE <wpg/wpg.hpp> <wpg/driver.hpp>)
-      set_property(GLOBAL PROPERTY WPG_TOOL_PCH ${name})
-    endif()
+    target_link_libraries(${name} PRIVATE ${WPG_TOOL_LIBRARIES})
+    target_precompile_headers(${name} REUSE_FROM wpg_tool_pch)
   endfunction()
 endif()
 
