@@ -81,9 +81,10 @@ struct Quartic {
 };
 
 // Throughput and the relative 95 % half-width reached, plain (noise drawn) or reduced
-// (exact_noise + control_variates); benchmarks/run_snr_bench.sh turns them into the CPU time a
-// +-1 % interval takes, (half-width / 1 %)^2 times the run's.
-template <bool Shell, bool Reduced>
+// (exact_noise + control_variates), with the default kernel (Kernel::automatic: AVX-512 where
+// the CPU has it) or the portable one; benchmarks/run_snr_bench.sh turns them into the CPU time
+// a +-1 % interval takes, (half-width / 1 %)^2 times the run's.
+template <bool Shell, bool Reduced, wpg::snr::Kernel Kernel = wpg::snr::Kernel::automatic>
 void BM_Quartic(benchmark::State& state) {
   const wpg::Vector<5> w0 = start_point<5>();
   wpg::snr::MonteCarloParams<5> params{.samples = kSamples,
@@ -92,20 +93,22 @@ void BM_Quartic(benchmark::State& state) {
                                        .threads = static_cast<unsigned>(state.range(0)),
                                        .noise_std = kNoiseStd,
                                        .exact_noise = Reduced,
-                                       .control_variates = Reduced};
+                                       .control_variates = Reduced,
+                                       .kernel = Kernel};
   params.gradient = 3.0 * w0;
-  wpg::snr::Estimate e;
+  wpg::snr::MonteCarloResult r;
   for (auto _ : state) {
     if constexpr (Shell) {
-      e = wpg::snr::monte_carlo(wpg::ShellSampler<5>(kMagnitude), Quartic{}, w0, params).snr;
+      r = wpg::snr::monte_carlo(wpg::ShellSampler<5>(kMagnitude), Quartic{}, w0, params);
     } else {
-      e = wpg::snr::monte_carlo(wpg::GaussianSampler<5>(kMagnitude / std::sqrt(5.0)), Quartic{}, w0,
-                                params)
-              .snr;
+      r = wpg::snr::monte_carlo(wpg::GaussianSampler<5>(kMagnitude / std::sqrt(5.0)), Quartic{}, w0,
+                                params);
     }
-    benchmark::DoNotOptimize(std::as_const(e.value));
+    benchmark::DoNotOptimize(std::as_const(r.snr.value));
     ++params.seed;
   }
+  const wpg::snr::Estimate& e = r.snr;
+  state.counters["avx512"] = r.kernel == wpg::snr::Kernel::avx512 ? 1.0 : 0.0;
   state.counters["samples_per_s"] =
       benchmark::Counter(static_cast<double>(kSamples) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
@@ -290,6 +293,18 @@ BENCHMARK(BM_Quartic<false, true>)
     ->Name("Quartic/reduced/gaussian/N:5")
     ->Arg(1)
     ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<true, true, wpg::snr::Kernel::portable>)
+    ->Name("Quartic/reduced/shell/N:5/portable")
+    ->Arg(1)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Quartic<false, true, wpg::snr::Kernel::portable>)
+    ->Name("Quartic/reduced/gaussian/N:5/portable")
+    ->Arg(1)
     ->ArgName("threads")
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);

@@ -58,10 +58,12 @@ for n in (2, 5):
 print()
 print("Time to a +-1 % (95 %) interval, quartic, N = 5, one core (CPU time; (hw / 1 %)^2 x the"
       " run's time), and throughput of the same algorithm (exact noise + control variates):")
+kernel = "avx512" if cpp["Quartic/reduced/shell/N:5/threads:1/real_time"]["avx512"] else "portable"
+print(f"The default kernel here: {kernel}; the portable kernel's same-algorithm ratio beside it.")
 print("| workload | numpy plain: hw, s to 1 % | wpg reduced: hw, s to 1 % | time ratio |"
       " numpy reduced [M/s] | wpg reduced 1 thread [M/s] | same-algorithm ratio |"
-      " wpg 2 threads / 1 (wall) |")
-print("|---|---|---|---:|---:|---:|---:|---:|")
+      " portable kernel [M/s] | portable ratio | wpg 2 threads / 1 (wall) |")
+print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
 for s in ("shell", "gaussian"):
     one = cpp[f"Quartic/reduced/{s}/N:5/threads:1/real_time"]
     two = cpp[f"Quartic/reduced/{s}/N:5/threads:2/real_time"]
@@ -71,9 +73,11 @@ for s in ("shell", "gaussian"):
     plain = interval[f"plain/{s}/N:5"]
     same = interval[f"reduced/{s}/N:5"]
     rate1 = samples / cpu_s / 1e6
+    portable = rate(f"Quartic/reduced/{s}/N:5/portable/threads:1/real_time", "cpu_time")
+    numpy_rate = same["samples_per_cpu_s"] / 1e6
     speedup = one["real_time"] / two["real_time"]
     print(f"| {s}, N = 5 | {plain['relative_half_width']:.2%}, {plain['cpu_s_to_1pct']:.3g} s |"
           f" {hw:.3%}, {to_1pct:.3g} s | {plain['cpu_s_to_1pct'] / to_1pct:.0f}x |"
-          f" {same['samples_per_cpu_s'] / 1e6:.2f} | {rate1:.1f} |"
-          f" {rate1 / (same['samples_per_cpu_s'] / 1e6):.1f}x | {speedup:.2f}x |")
+          f" {numpy_rate:.2f} | {rate1:.1f} | {rate1 / numpy_rate:.1f}x |"
+          f" {portable:.1f} | {portable / numpy_rate:.1f}x | {speedup:.2f}x |")
 PY

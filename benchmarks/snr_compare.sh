@@ -17,7 +17,7 @@ g = math.sqrt(n * s / math.sqrt((n + 2) * (n + 4)))
 c = r * (n / (2 * (n + 2))) ** 0.25
 print(*('%.4f' % x for x in (0.2, g, c, r, 1.5)))"); do
       "$curves" --dim "$n" --noise-vars "$nv" --magnitude-min "$m" --steps 1 --samples 4000000 \
-        --seed 77 | tail -n +2
+        --seed 77 --kernel portable | tail -n +2
     done
   done
 done

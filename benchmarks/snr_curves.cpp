@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
   bool exact_noise = false;
   bool control_variates = false;
   bool common = false;
+  std::string kernel = "automatic";
   std::string csv;
   app.add_option("--samplers", samplers, "Distributions to sweep: shell, gaussian")
       ->delimiter(',')
@@ -120,6 +121,11 @@ int main(int argc, char** argv) {
   app.add_flag("--common-random-numbers", common,
                "One pass per sampler over the whole magnitude x noise grid, the same draws for "
                "every point: each point calibrated, their errors correlated (docs/snr.md)");
+  app.add_option("--kernel", kernel,
+                 "The estimator's kernel: automatic (avx512 where the CPU has it), portable (the "
+                 "same numbers on every CPU) or avx512 (docs/snr.md, \"Kernels\")")
+      ->check(wpg_tool::one_of({"automatic", "portable", "avx512"}))
+      ->capture_default_str();
   app.add_option("--seed", seed,
                  "Seed of the wpg::Rng (each point: seed + its index; with "
                  "--common-random-numbers each sampler: seed + its index)")
@@ -185,7 +191,8 @@ int main(int argc, char** argv) {
                                                       .baseline = bowl(w0) - baseline_error,
                                                       .gradient = gradient,
                                                       .exact_noise = exact_noise,
-                                                      .control_variates = control_variates};
+                                                      .control_variates = control_variates,
+                                                      .kernel = *wpg::snr::kernel_named(kernel)};
       const double rms_to_sigma = 1.0 / std::sqrt(static_cast<double>(n));
       std::vector<wpg::snr::Estimate> rows;
       if (common) {

@@ -467,6 +467,16 @@ wpg::snr::MonteCarloResult monte_carlo_batched(const S& sampler, const py::funct
   return wpg::snr::monte_carlo(sampler, PythonBlockCost{&cost}, w0, params);
 }
 
+/// snr::Kernel from its name; InvalidArgument for another name.
+wpg::snr::Kernel kernel_of(const std::string& name) {
+  if (const auto k = wpg::snr::kernel_named(name))
+    return *k;
+  throw wpg::InvalidArgument(
+      "snr.monte_carlo: kernel must be \"automatic\", \"portable\" or "
+      "\"avx512\" (got \"" +
+      name + "\")");
+}
+
 /// A new numpy array holding `v`.
 py::array_t<double> array_of(const VectorXd& v) {
   return py::array_t<double>(v.size(), v.data());
@@ -1193,7 +1203,10 @@ void bind_snr(py::module_& snr) {
       .def_readonly("snr", &s::MonteCarloResult::snr)
       .def_readonly("snr_about_mean", &s::MonteCarloResult::snr_about_mean)
       .def_readonly("power", &s::MonteCarloResult::power)
-      .def_readonly("samples", &s::MonteCarloResult::samples);
+      .def_readonly("samples", &s::MonteCarloResult::samples)
+      .def_property_readonly(
+          "kernel", [](const s::MonteCarloResult& r) { return s::kernel_name(r.kernel); },
+          "The kernel that drew the samples: \"portable\" or \"avx512\".");
   snr.def("snr", &s::snr, "power"_a, "Paper eq. (5) from the update power.");
   snr.def("snr_about_mean", &s::snr_about_mean, "power"_a);
   snr.def("snr_from_phi", &s::snr_from_phi, "dim"_a, "phi"_a);
@@ -1235,7 +1248,8 @@ void bind_snr(py::module_& snr) {
       [](const py::object& sampler_arg, const py::object& cost, const VectorXd& w0,
          std::uint64_t samples, std::uint64_t seed, wpg::Index batches, unsigned threads,
          double noise_std, std::optional<double> baseline, std::optional<VectorXd> gradient,
-         double fd_step, double interval_z, bool exact_noise, bool control_variates) {
+         double fd_step, double interval_z, bool exact_noise, bool control_variates,
+         const std::string& kernel) {
         const wpg::snr::MonteCarloParams<> params{.samples = samples,
                                                   .seed = seed,
                                                   .batches = batches,
@@ -1246,7 +1260,8 @@ void bind_snr(py::module_& snr) {
                                                   .fd_step = fd_step,
                                                   .interval_z = interval_z,
                                                   .exact_noise = exact_noise,
-                                                  .control_variates = control_variates};
+                                                  .control_variates = control_variates,
+                                                  .kernel = kernel_of(kernel)};
         return std::visit(
             [&](const auto& sampler) {
               if (py::isinstance<QuadraticCost>(cost))
@@ -1263,9 +1278,11 @@ void bind_snr(py::module_& snr) {
       "sampler"_a, "cost"_a, "w0"_a, py::kw_only(), "samples"_a = 100000, "seed"_a = 1,
       "batches"_a = 64, "threads"_a = 1, "noise_std"_a = 0.0, "baseline"_a = py::none(),
       "gradient"_a = py::none(), "fd_step"_a = 1e-5, "interval_z"_a = 1.96, "exact_noise"_a = false,
-      "control_variates"_a = false,
+      "control_variates"_a = false, "kernel"_a = "automatic",
       "The Monte-Carlo SNR of the update at w0 (paper eqs. (5), (6), (13)). `exact_noise` and "
-      "`control_variates` reduce the variance (docs/snr.md, \"Variance reduction\"). `cost` is a "
+      "`control_variates` reduce the variance (docs/snr.md, \"Variance reduction\"); `kernel` is "
+      "\"automatic\" (AVX-512 where the CPU has it), \"portable\" or \"avx512\" (docs/snr.md, "
+      "\"Kernels\"). `cost` is a "
       "snr.QuadraticCost (C++, `threads` honoured) or a Python callable that takes points as one "
       "read-only (M, N) array, M up to 4096 (a view valid during the call only: copy it to keep "
       "it), and returns their M values (on one thread; the result is the same for any `threads`).");

@@ -14,8 +14,9 @@ step() { echo "make-figures: $*" >&2; }  # one line per step; the tools show the
 
 # Paper Fig. 4: SNR against sampling magnitude (docs/snr.md).
 step "1/11 SNR against sampling magnitude (paper Fig. 4)"
-# One pass per sampler (common random numbers, exact noise): under 0.5 s CPU.
-"$bin/wpg-snr-curves" --exact-noise --common-random-numbers \
+# One pass per sampler (common random numbers, exact noise): under 0.5 s CPU. The portable
+# kernel, so that the figure is the same on every CPU (docs/snr.md, "Kernels").
+"$bin/wpg-snr-curves" --exact-noise --common-random-numbers --kernel portable \
   --csv "$out/snr_vs_magnitude.csv"
 $py benchmarks/plot_snr.py "$out/snr_vs_magnitude.csv" "$out/snr_vs_magnitude.png"
 bash benchmarks/snr_compare.sh build/release >"$out/snr_shell_vs_gaussian.csv"

@@ -3,10 +3,12 @@
 // seeds fixed; intervals are +-4 standard errors so that a correct estimator fails a check with
 // probability ~6e-5 per comparison.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,6 +45,16 @@ struct Plane {
 
 constexpr double kZ = 4.0;
 
+// The kernels that can run sampler S here: portable, and avx512 where the build and the CPU
+// have it (snr::avx512_applies()). Every statistical and reproducibility test runs on each.
+template <class S>
+std::vector<wpg::snr::Kernel> kernels_for() {
+  std::vector<wpg::snr::Kernel> out{wpg::snr::Kernel::portable};
+  if (wpg::snr::avx512_applies<S>())
+    out.push_back(wpg::snr::Kernel::avx512);
+  return out;
+}
+
 void expect_covers(const wpg::snr::Estimate& e, double truth, const std::string& what) {
   EXPECT_LE(e.low, truth) << what << ": " << e.value << " +- " << e.standard_error;
   EXPECT_GE(e.high, truth) << what << ": " << e.value << " +- " << e.standard_error;
@@ -52,7 +64,7 @@ void expect_covers(const wpg::snr::Estimate& e, double truth, const std::string&
 // The dimension is a run-time value (the samplers of wpg::Dynamic size): each fixed size would
 // compile the whole estimator once more.
 void check_grid_point(int n, double curvature, double noise_var, double baseline_error,
-                      double magnitude, std::uint64_t seed) {
+                      double magnitude, std::uint64_t seed, wpg::snr::Kernel kernel) {
   const double g_norm = 1.2;
   // w0 = 0 and centre -g/h give gradient g = h (w0 - centre); h = 0 uses the plane.
   VectorX g = VectorX::Zero(n);
@@ -69,12 +81,13 @@ void check_grid_point(int n, double curvature, double noise_var, double baseline
                                         .batches = 40,
                                         .threads = 2,
                                         .noise_std = std::sqrt(noise_var),
-                                        .interval_z = kZ};
+                                        .interval_z = kZ,
+                                        .kernel = kernel};
   params.gradient = g;
-  const std::string where = "N=" + std::to_string(n) + " h=" + std::to_string(curvature) +
-                            " noise=" + std::to_string(noise_var) +
-                            " e=" + std::to_string(baseline_error) +
-                            " m=" + std::to_string(magnitude);
+  const std::string where =
+      std::string(wpg::snr::kernel_name(kernel)) + " N=" + std::to_string(n) +
+      " h=" + std::to_string(curvature) + " noise=" + std::to_string(noise_var) +
+      " e=" + std::to_string(baseline_error) + " m=" + std::to_string(magnitude);
   auto run = [&](const auto& sampler) {
     if (curvature == 0.0) {
       params.baseline = 0.0 - baseline_error;  // J(w0) = 0
@@ -100,17 +113,19 @@ void check_grid_point(int n, double curvature, double noise_var, double baseline
 }
 
 TEST(SnrMonteCarlo, AgreesWithEveryClosedFormOverAGrid) {
-  std::uint64_t seed = 100;
-  for (double curvature : {0.0, 2.0}) {
-    for (double noise_var : {0.0, 0.4}) {
-      for (double magnitude : {0.3, 1.2}) {
-        check_grid_point(2, curvature, noise_var, 0.0, magnitude, ++seed);
-        check_grid_point(5, curvature, noise_var, 0.0, magnitude, ++seed);
+  for (const wpg::snr::Kernel kernel : kernels_for<wpg::ShellSampler<>>()) {
+    std::uint64_t seed = 100;
+    for (double curvature : {0.0, 2.0}) {
+      for (double noise_var : {0.0, 0.4}) {
+        for (double magnitude : {0.3, 1.2}) {
+          check_grid_point(2, curvature, noise_var, 0.0, magnitude, ++seed, kernel);
+          check_grid_point(5, curvature, noise_var, 0.0, magnitude, ++seed, kernel);
+        }
       }
     }
+    check_grid_point(3, 2.0, 0.1, 0.5, 0.7, ++seed, kernel);    // baseline below J(w0)
+    check_grid_point(3, -1.0, 0.1, -0.3, 0.7, ++seed, kernel);  // concave, baseline above J(w0)
   }
-  check_grid_point(3, 2.0, 0.1, 0.5, 0.7, ++seed);    // baseline below J(w0)
-  check_grid_point(3, -1.0, 0.1, -0.3, 0.7, ++seed);  // concave, baseline above J(w0)
 }
 
 TEST(SnrMonteCarlo, NoiselessFirstOrderGaussianGivesEq12) {
@@ -164,21 +179,29 @@ TEST(SnrMonteCarlo, FiniteDifferenceGradientMatchesTheGivenOne) {
 
 TEST(SnrMonteCarlo, ReproducibleFromTheSeedForAnyThreadCount) {
   const Bowl<5> bowl{wpg::Vector<5>::Constant(-0.3), 2.0};
-  MonteCarloParams<5> params{
-      .samples = 20000, .seed = 11, .batches = 16, .threads = 1, .noise_std = 0.5};
-  const wpg::ShellSampler<5> shell(0.7);
-  const auto one = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
-  params.threads = 2;
-  const auto two = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
-  params.threads = 5;
-  const auto five = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
-  EXPECT_EQ(one.snr.value, two.snr.value);
-  EXPECT_EQ(one.snr.standard_error, two.snr.standard_error);
-  EXPECT_EQ(one.snr_about_mean.value, five.snr_about_mean.value);
-  params.seed = 12;
-  const auto other = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
-  EXPECT_NE(one.snr.value, other.snr.value);
-  EXPECT_EQ(one.samples, 20000u);
+  for (const wpg::snr::Kernel kernel : kernels_for<wpg::ShellSampler<5>>()) {
+    MonteCarloParams<5> params{.samples = 20000,
+                               .seed = 11,
+                               .batches = 16,
+                               .threads = 1,
+                               .noise_std = 0.5,
+                               .kernel = kernel};
+    const wpg::ShellSampler<5> shell(0.7);
+    const auto one = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+    params.threads = 2;
+    const auto two = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+    params.threads = 5;
+    const auto five = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+    const char* name = wpg::snr::kernel_name(kernel);
+    EXPECT_EQ(one.snr.value, two.snr.value) << name;
+    EXPECT_EQ(one.snr.standard_error, two.snr.standard_error) << name;
+    EXPECT_EQ(one.snr_about_mean.value, five.snr_about_mean.value) << name;
+    EXPECT_EQ(one.kernel, kernel) << name;
+    params.seed = 12;
+    const auto other = wpg::snr::monte_carlo(shell, bowl, wpg::Vector<5>::Zero(), params);
+    EXPECT_NE(one.snr.value, other.snr.value) << name;
+    EXPECT_EQ(one.samples, 20000u) << name;
+  }
 }
 
 TEST(SnrMonteCarlo, BadInputIsRejectedWithAClearMessage) {
@@ -269,7 +292,7 @@ constexpr Mode kModes[] = {{"plain", false, false},
 constexpr int kCoverageSeeds = 200;
 
 template <class Sampler>
-double coverage(const Sampler& sampler, const Mode& mode, double truth) {
+double coverage(const Sampler& sampler, const Mode& mode, double truth, wpg::snr::Kernel kernel) {
   const wpg::Vector<5> w0 = unit_point();
   int covered = 0;
   for (int seed = 0; seed < kCoverageSeeds; ++seed) {
@@ -278,7 +301,8 @@ double coverage(const Sampler& sampler, const Mode& mode, double truth) {
                                .batches = 64,
                                .noise_std = std::sqrt(kQuarticNoiseVar),
                                .exact_noise = mode.exact_noise,
-                               .control_variates = mode.control_variates};
+                               .control_variates = mode.control_variates,
+                               .kernel = kernel};
     params.gradient = 3.0 * w0;
     const auto r = wpg::snr::monte_carlo(sampler, Quartic{}, w0, params);
     covered += (r.snr.low <= truth && truth <= r.snr.high) ? 1 : 0;
@@ -298,16 +322,19 @@ using test_snr_monte_carlo::unit_point;
 
 TEST(SnrMonteCarlo, IntervalsCoverTheTruthInEveryMode) {
   const double m = kQuarticMagnitude;
-  for (const Mode& mode : kModes) {
-    const double shell = test_snr_monte_carlo::coverage(wpg::ShellSampler<5>(m), mode,
-                                                        test_snr_monte_carlo::kQuarticShellSnr);
-    EXPECT_GE(shell, 0.93) << "shell, " << mode.name;
-    EXPECT_LE(shell, 0.97) << "shell, " << mode.name;
-    const double gauss =
-        test_snr_monte_carlo::coverage(wpg::GaussianSampler<5>(m / std::sqrt(5.0)), mode,
-                                       test_snr_monte_carlo::kQuarticGaussianSnr);
-    EXPECT_GE(gauss, 0.93) << "gaussian, " << mode.name;
-    EXPECT_LE(gauss, 0.97) << "gaussian, " << mode.name;
+  for (const wpg::snr::Kernel kernel : kernels_for<wpg::ShellSampler<5>>()) {
+    const std::string name = wpg::snr::kernel_name(kernel);
+    for (const Mode& mode : kModes) {
+      const double shell = test_snr_monte_carlo::coverage(
+          wpg::ShellSampler<5>(m), mode, test_snr_monte_carlo::kQuarticShellSnr, kernel);
+      EXPECT_GE(shell, 0.93) << name << ", shell, " << mode.name;
+      EXPECT_LE(shell, 0.97) << name << ", shell, " << mode.name;
+      const double gauss =
+          test_snr_monte_carlo::coverage(wpg::GaussianSampler<5>(m / std::sqrt(5.0)), mode,
+                                         test_snr_monte_carlo::kQuarticGaussianSnr, kernel);
+      EXPECT_GE(gauss, 0.93) << name << ", gaussian, " << mode.name;
+      EXPECT_LE(gauss, 0.97) << name << ", gaussian, " << mode.name;
+    }
   }
 }
 
@@ -416,49 +443,66 @@ TEST(SnrMonteCarlo, SweepWithControlsIsExactOnTheBowl) {
 }
 
 // A quartic cost, where no mode can reach zero variance: every mode estimates the same SNR, and
-// exact noise and control variates each shrink the standard error (the 1.4x in variance
-// from the noise, 2-3.4x from the controls; here with a margin).
+// exact noise and control variates each shrink the standard error. At noise variance 3 (where
+// the noise is a large part of the variance; at the benchmark's 0.3 exact noise gains 2 %) the
+// standard errors, averaged over 8 seeds, are about 0.80 (exact noise), 0.67 (controls) and 0.03
+// (both) of the plain one; the bound 0.9 is 2.8 standard deviations of that average away.
 TEST(SnrMonteCarlo, VarianceReductionShrinksTheIntervalOnAQuartic) {
   const wpg::Vector<5> w0 = unit_point();
-  double plain_se = 0.0;
-  double plain_value = 0.0;
-  for (const Mode& mode : kModes) {
-    MonteCarloParams<5> params{.samples = 200000,
-                               .seed = 21,
-                               .batches = 32,
-                               .threads = 2,
-                               .noise_std = std::sqrt(0.3),
-                               .exact_noise = mode.exact_noise,
-                               .control_variates = mode.control_variates};
-    params.gradient = 3.0 * w0;
-    const auto r = wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.8), Quartic{}, w0, params);
-    if (!mode.exact_noise && !mode.control_variates) {
-      plain_se = r.snr.standard_error;
-      plain_value = r.snr.value;
-      continue;
+  constexpr int kSeeds = 8;
+  for (const wpg::snr::Kernel kernel : kernels_for<wpg::ShellSampler<5>>()) {
+    double plain_se = 0.0;
+    double plain_value = 0.0;
+    for (const Mode& mode : kModes) {
+      double se = 0.0;
+      double value = 0.0;
+      for (int seed = 0; seed < kSeeds; ++seed) {
+        MonteCarloParams<5> params{.samples = 64000,
+                                   .seed = 21 + static_cast<std::uint64_t>(seed),
+                                   .batches = 64,
+                                   .threads = 2,
+                                   .noise_std = std::sqrt(3.0),
+                                   .exact_noise = mode.exact_noise,
+                                   .control_variates = mode.control_variates,
+                                   .kernel = kernel};
+        params.gradient = 3.0 * w0;
+        const auto r = wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.8), Quartic{}, w0, params);
+        se += r.snr.standard_error / kSeeds;
+        value += r.snr.value / kSeeds;
+      }
+      const std::string where = std::string(wpg::snr::kernel_name(kernel)) + ", " + mode.name;
+      if (!mode.exact_noise && !mode.control_variates) {
+        plain_se = se;
+        plain_value = value;
+        continue;
+      }
+      EXPECT_NEAR(value, plain_value, 4.0 * plain_se / std::sqrt(kSeeds)) << where;
+      EXPECT_LT(se, 0.9 * plain_se) << where;
     }
-    EXPECT_NEAR(r.snr.value, plain_value, 4.0 * plain_se) << mode.name;
-    EXPECT_LT(r.snr.standard_error, 0.9 * plain_se) << mode.name;
   }
 }
 
 TEST(SnrMonteCarlo, VarianceReductionIsReproducibleForAnyThreadCount) {
   const Bowl<5> bowl{wpg::Vector<5>::Constant(-0.3), 2.0};
-  MonteCarloParams<5> params{.samples = 20000,
-                             .seed = 11,
-                             .batches = 16,
-                             .threads = 1,
-                             .exact_noise = true,
-                             .control_variates = true};
-  const wpg::GaussianSampler<5> gauss(0.3);
-  const auto one = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
-                                               {0.0, 0.5}, params);
-  params.threads = 3;
-  const auto three = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
+  for (const wpg::snr::Kernel kernel : kernels_for<wpg::GaussianSampler<5>>()) {
+    MonteCarloParams<5> params{.samples = 20000,
+                               .seed = 11,
+                               .batches = 16,
+                               .threads = 1,
+                               .exact_noise = true,
+                               .control_variates = true,
+                               .kernel = kernel};
+    const wpg::GaussianSampler<5> gauss(0.3);
+    const auto one = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
                                                  {0.0, 0.5}, params);
-  for (std::size_t c = 0; c < one.cells.size(); ++c) {
-    EXPECT_EQ(one.cells[c].snr.value, three.cells[c].snr.value);
-    EXPECT_EQ(one.cells[c].snr.standard_error, three.cells[c].snr.standard_error);
+    params.threads = 3;
+    const auto three = wpg::snr::monte_carlo_sweep(gauss, bowl, wpg::Vector<5>::Zero(), {1.0, 2.0},
+                                                   {0.0, 0.5}, params);
+    for (std::size_t c = 0; c < one.cells.size(); ++c) {
+      EXPECT_EQ(one.cells[c].snr.value, three.cells[c].snr.value) << wpg::snr::kernel_name(kernel);
+      EXPECT_EQ(one.cells[c].snr.standard_error, three.cells[c].snr.standard_error)
+          << wpg::snr::kernel_name(kernel);
+    }
   }
 }
 
@@ -497,44 +541,55 @@ struct BlockQuartic {
   }
 };
 
-// A cost of whole blocks gives the per-point result to the bit, for every mode, block size and
-// thread count, and is called once for the set-up (the gradient's 2 N points and J(w0)) and once
-// per block of every batch.
+// A cost of whole blocks gives the per-point result to the bit, for every kernel, mode, block
+// size and thread count, and is called once for the set-up (the gradient's 2 N points and
+// J(w0)) and once per block of every batch (the avx512 kernel's blocks are a multiple of 16).
 template <class S>
 void check_block_cost(const S& sampler, const std::string& name) {
   const wpg::Vector<5> w0 = test_snr_monte_carlo::unit_point();
   const std::vector<double> scales{0.5, 1.0};
   const std::vector<double> noise{0.0, 0.4};
-  for (const bool reduced : {false, true}) {
-    MonteCarloParams<5> params{.samples = 3001,
-                               .seed = 9,
-                               .batches = 6,
-                               .exact_noise = reduced,
-                               .control_variates = reduced};
-    const auto per_point = wpg::snr::monte_carlo_sweep(sampler, test_snr_monte_carlo::Quartic{}, w0,
-                                                       scales, noise, params);
-    for (const wpg::Index block : {1, 7, 256, 600}) {
-      for (const unsigned threads : {1u, 3u}) {
-        params.block = block;
-        params.threads = threads;
-        const BlockQuartic cost;
-        const auto blocked = wpg::snr::monte_carlo_sweep(sampler, cost, w0, scales, noise, params);
-        const std::string where = name + (reduced ? " reduced" : " plain") +
-                                  " block=" + std::to_string(block) +
-                                  " threads=" + std::to_string(threads);
-        for (std::size_t c = 0; c < per_point.cells.size(); ++c) {
-          EXPECT_EQ(blocked.cells[c].snr.value, per_point.cells[c].snr.value) << where;
-          EXPECT_EQ(blocked.cells[c].snr.standard_error, per_point.cells[c].snr.standard_error)
-              << where;
-          EXPECT_EQ(blocked.cells[c].snr_about_mean.value, per_point.cells[c].snr_about_mean.value)
-              << where;
+  for (const wpg::snr::Kernel kernel : kernels_for<S>()) {
+    for (const bool reduced : {false, true}) {
+      MonteCarloParams<5> params{.samples = 3001,
+                                 .seed = 9,
+                                 .batches = 6,
+                                 .exact_noise = reduced,
+                                 .control_variates = reduced,
+                                 .kernel = kernel};
+      const auto per_point = wpg::snr::monte_carlo_sweep(sampler, test_snr_monte_carlo::Quartic{},
+                                                         w0, scales, noise, params);
+      for (const wpg::Index block : {1, 7, 256, 600}) {
+        for (const unsigned threads : {1u, 3u}) {
+          params.block = block;
+          params.threads = threads;
+          const BlockQuartic cost;
+          const auto blocked =
+              wpg::snr::monte_carlo_sweep(sampler, cost, w0, scales, noise, params);
+          const std::string where =
+              name + " " + wpg::snr::kernel_name(kernel) + (reduced ? " reduced" : " plain") +
+              " block=" + std::to_string(block) + " threads=" + std::to_string(threads);
+          for (std::size_t c = 0; c < per_point.cells.size(); ++c) {
+            EXPECT_EQ(blocked.cells[c].snr.value, per_point.cells[c].snr.value) << where;
+            EXPECT_EQ(blocked.cells[c].snr.standard_error, per_point.cells[c].snr.standard_error)
+                << where;
+            EXPECT_EQ(blocked.cells[c].snr_about_mean.value,
+                      per_point.cells[c].snr_about_mean.value)
+                << where;
+          }
+          // One batch of 501 samples and five of 500, ceil(samples / block) calls each.
+          const auto blocks = [&](wpg::Index n) {
+            wpg::Index b = std::min(block, n);
+            if (kernel == wpg::snr::Kernel::avx512)
+              b = (b + 15) / 16 * 16;
+            return static_cast<int>((n + b - 1) / b);
+          };
+          EXPECT_EQ(*cost.calls, 1 + blocks(501) + 5 * blocks(500)) << where;
+          const long widest = kernel == wpg::snr::Kernel::avx512
+                                  ? std::min<long>((std::min<long>(block, 501) + 15) / 16 * 16, 501)
+                                  : std::min<long>(block, 501);
+          EXPECT_EQ(*cost.widest, std::max<long>(11, widest * 2)) << where;
         }
-        // One batch of 501 samples and five of 500, ceil(samples / block) calls each.
-        const auto blocks = [block](wpg::Index n) {
-          return static_cast<int>((n + block - 1) / block);
-        };
-        EXPECT_EQ(*cost.calls, 1 + blocks(501) + 5 * blocks(500)) << where;
-        EXPECT_EQ(*cost.widest, std::max<long>(11, std::min<long>(block, 501) * 2)) << where;
       }
     }
   }
@@ -597,5 +652,123 @@ TEST(SnrMonteCarlo, BlockControlSumsEqualThePerSampleSumsToTheBit) {
   check_control_sums<15, 4>();
   check_control_sums<15, 6>();
 }
+
+TEST(SnrMonteCarlo, TheAvx512KernelIsRefusedWhereItCannotRun) {
+  const wpg::Antithetic<wpg::ShellSampler<5>> mirrored(wpg::ShellSampler<5>(0.5));
+  const Bowl<5> bowl{wpg::Vector<5>::Zero(), 2.0};
+  const wpg::Vector<5> w0 = test_snr_monte_carlo::unit_point();
+  MonteCarloParams<5> params{.samples = 640, .kernel = wpg::snr::Kernel::avx512};
+  expect_invalid_argument([&] { wpg::snr::monte_carlo(mirrored, bowl, w0, params); },
+                          "params.kernel = avx512 needs a ShellSampler or a GaussianSampler; "
+                          "use Kernel::automatic or Kernel::portable");
+  params.kernel = wpg::snr::Kernel::automatic;
+  EXPECT_EQ(wpg::snr::monte_carlo(mirrored, bowl, w0, params).kernel, wpg::snr::Kernel::portable);
+  EXPECT_EQ(wpg::snr::monte_carlo(wpg::ShellSampler<5>(0.5), bowl, w0, params).kernel,
+            wpg::snr::avx512_applies<wpg::ShellSampler<5>>() ? wpg::snr::Kernel::avx512
+                                                             : wpg::snr::Kernel::portable);
+}
+
+#if WPG_SNR_AVX512
+
+// log16() and cos_sin16() of the avx512 kernel's Box-Muller transform, on arrays.
+[[gnu::target("avx512f")]] void box_muller_parts(const float* u, const float* turn, float* log_u,
+                                                 float* cosine, float* sine) {
+  wpg::detail::F32x16 a, b, c, s;
+  __builtin_memcpy(&a, u, sizeof(a));
+  __builtin_memcpy(&b, turn, sizeof(b));
+  a = wpg::detail::log16(a);
+  wpg::detail::cos_sin16(b, c, s);
+  __builtin_memcpy(log_u, &a, sizeof(a));
+  __builtin_memcpy(cosine, &c, sizeof(c));
+  __builtin_memcpy(sine, &s, sizeof(s));
+}
+
+// The logarithm is good to 2 ulp of float over the radii's whole range [2^-33, 1), and the
+// cosine and sine to 2^-22 absolute, against the C library in double.
+TEST(SnrMonteCarlo, TheAvx512BoxMullerPartsAreAccurate) {
+  if (!wpg::detail::avx512_available())
+    GTEST_SKIP() << "this CPU has no AVX-512F";
+  wpg::Rng rng(5);
+  double worst_log = 0.0;
+  double worst_trig = 0.0;
+  for (int round = 0; round < 20000; ++round) {
+    std::array<float, 16> u{}, turn{}, log_u{}, cosine{}, sine{};
+    for (std::size_t l = 0; l < 16; ++l) {
+      // log-uniform over [2^-33, 1), and the turns on a grid of 2^-24 as the kernel draws them
+      u[l] = static_cast<float>(std::exp2(-33.0 * wpg::detail::uniform01(rng)));
+      u[l] = std::min(u[l], 0x1.fffffep-1f);
+      turn[l] = static_cast<float>(rng() >> 40) * 0x1.0p-24f;
+    }
+    box_muller_parts(u.data(), turn.data(), log_u.data(), cosine.data(), sine.data());
+    for (std::size_t l = 0; l < 16; ++l) {
+      const double exact = std::log(static_cast<double>(u[l]));
+      const double ulp = std::nextafter(std::abs(static_cast<float>(exact)), 1.0f) -
+                         std::abs(static_cast<float>(exact));
+      worst_log = std::max(worst_log, std::abs(log_u[l] - exact) / ulp);
+      const double angle = 2.0 * std::numbers::pi * static_cast<double>(turn[l]);
+      worst_trig = std::max(
+          {worst_trig, std::abs(cosine[l] - std::cos(angle)), std::abs(sine[l] - std::sin(angle))});
+    }
+  }
+  EXPECT_LE(worst_log, 2.0);
+  EXPECT_LE(worst_trig, 0x1.0p-22);
+}
+
+// The kernel's float32 normals have the normal law: over 1.3 M draws (5 rows of 16 x 16384)
+// the moments 1 ... 6 are within 5 standard errors of 0, 1, 0, 3, 0, 15, the Kolmogorov-Smirnov
+// distance to Phi is below its 1e-6 critical value, no draw is beyond sqrt(66 ln 2) = 6.76, the
+// two halves of a Box-Muller pair (rows 0 and 1) are uncorrelated, and filling in two calls
+// gives the same stream as in one (the sine half of a pair waits for the next call).
+TEST(SnrMonteCarlo, TheAvx512NormalsHaveTheNormalLaw) {
+  if (!wpg::detail::avx512_available())
+    GTEST_SKIP() << "this CPU has no AVX-512F";
+  constexpr wpg::Index kRows = 5;
+  constexpr wpg::Index kGroups = 1 << 14;
+  constexpr wpg::Index kStride = 16 * kGroups;
+  std::vector<float> normals(static_cast<std::size_t>(kRows * kStride));
+  wpg::Rng seed(17);
+  wpg::detail::NormalLanes lanes(seed);
+  lanes.fill(normals.data(), kStride, kRows, kGroups);
+
+  std::vector<double> x(normals.begin(), normals.end());
+  const auto n = static_cast<double>(x.size());
+  const double normal_moments[] = {0.0, 1.0, 0.0, 3.0, 0.0, 15.0};
+  const double moments_of_square[] = {1.0, 3.0, 15.0, 105.0, 945.0, 10395.0};  // E z^(2k)
+  std::array<double, 6> sums{};
+  for (const double v : x) {
+    double power = 1.0;
+    for (double& sum : sums)
+      sum += power *= v;
+  }
+  for (int k = 1; k <= 6; ++k) {
+    const double sum = sums[static_cast<std::size_t>(k - 1)];
+    const double mean = normal_moments[k - 1];
+    const double sd = std::sqrt(moments_of_square[k - 1] - mean * mean);
+    EXPECT_NEAR(sum / n, mean, 5.0 * sd / std::sqrt(n)) << "moment " << k;
+  }
+  double pair = 0.0;
+  for (wpg::Index i = 0; i < kStride; ++i)
+    pair += x[static_cast<std::size_t>(i)] * x[static_cast<std::size_t>(kStride + i)];
+  EXPECT_NEAR(pair / static_cast<double>(kStride), 0.0,
+              5.0 / std::sqrt(static_cast<double>(kStride)));
+  std::sort(x.begin(), x.end());
+  double distance = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double phi = 0.5 * std::erfc(-x[i] / std::numbers::sqrt2);
+    distance = std::max({distance, std::abs(phi - static_cast<double>(i) / n),
+                         std::abs(phi - static_cast<double>(i + 1) / n)});
+  }
+  EXPECT_LT(distance, std::sqrt(-std::log(0.5e-6) / (2.0 * n)));
+  EXPECT_LE(std::max(-x.front(), x.back()), std::sqrt(66.0 * std::numbers::ln2));
+
+  std::vector<float> split(normals.size());
+  wpg::Rng seed_again(17);
+  wpg::detail::NormalLanes again(seed_again);
+  again.fill(split.data(), kStride, kRows, 3);
+  again.fill(split.data() + 16 * 3, kStride, kRows, kGroups - 3);
+  EXPECT_EQ(split, normals);
+}
+
+#endif  // WPG_SNR_AVX512
 
 }  // namespace

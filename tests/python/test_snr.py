@@ -93,3 +93,23 @@ def test_variance_reduction_switches():
                              control_variates=True, **kwargs)
     assert python.snr.value == reduced.snr.value
     assert python.snr.standard_error == reduced.snr.standard_error
+
+
+def test_kernels():
+    model, cost, _ = quadratic_model_and_cost()
+    sampler = wpg.ShellSampler(5, 0.3)
+    kwargs = dict(samples=40000, noise_std=0.2, seed=7)
+    exact = snr.snr(snr.shell_update_power(model, 0.3))
+    portable = snr.monte_carlo(sampler, cost, np.zeros(5), kernel="portable", **kwargs)
+    assert portable.kernel == "portable"
+    assert portable.snr.low <= exact <= portable.snr.high
+    # "automatic" takes the AVX-512 kernel where the CPU has it; its draws are others, its
+    # interval as honest, and a Python cost gives its result to the bit as well.
+    automatic = snr.monte_carlo(sampler, cost, np.zeros(5), **kwargs)
+    assert automatic.kernel in ("portable", "avx512")
+    assert automatic.snr.low <= exact <= automatic.snr.high
+    python = snr.monte_carlo(sampler, lambda w: cost(w), np.zeros(5), **kwargs)
+    assert python.snr.value == automatic.snr.value
+    with pytest.raises(wpg.InvalidArgument, match=r'kernel must be "automatic", "portable" or '
+                                                  r'"avx512" \(got "fast"\)'):
+        snr.monte_carlo(sampler, cost, np.zeros(5), kernel="fast", **kwargs)

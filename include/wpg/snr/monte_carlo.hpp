@@ -13,6 +13,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
@@ -27,8 +28,52 @@
 #include <wpg/sampling/sampler.hpp>
 #include <wpg/sampling/shell_sampler.hpp>
 #include <wpg/snr/analytic.hpp>
+#include <wpg/snr/avx512.hpp>
 
 namespace wpg::snr {
+
+/// Which implementation of monte_carlo_sweep() draws and sums the samples.
+enum class Kernel {
+  /// `avx512` where it applies (snr::avx512_applies()), else `portable`.
+  automatic,
+  /// Scalar draws through the sampler's own draw(): the same bits on every x86-64 CPU (and, as
+  /// far as the compiler and the C library allow, on every platform). Any sampler.
+  portable,
+  /// Float32 Box-Muller normals from eight xoshiro256++ lanes and every per-sample sum vectorised
+  /// across samples, with AVX-512F, for ShellSampler and GaussianSampler (docs/snr.md,
+  /// "Kernels"). Other draws than `portable`'s, hence other results within the interval.
+  /// Needs GCC on x86-64 and a CPU with AVX-512F; InvalidArgument otherwise.
+  avx512,
+};
+
+/// "automatic", "portable" or "avx512".
+inline const char* kernel_name(Kernel k) {
+  switch (k) {
+    case Kernel::automatic:
+      return "automatic";
+    case Kernel::portable:
+      return "portable";
+    case Kernel::avx512:
+      return "avx512";
+  }
+  return "?";
+}
+
+/// The Kernel called `name` (kernel_name()'s inverse), or none.
+inline std::optional<Kernel> kernel_named(std::string_view name) {
+  for (const Kernel k : {Kernel::automatic, Kernel::portable, Kernel::avx512}) {
+    if (name == kernel_name(k))
+      return k;
+  }
+  return std::nullopt;
+}
+
+/// Whether Kernel::avx512 can run for sampler S here: S is a ShellSampler or a GaussianSampler,
+/// the build has the kernel (GCC on x86-64) and the CPU has AVX-512F.
+template <Sampler S>
+bool avx512_applies() {
+  return detail::kAvx512Sampler<S> && detail::avx512_available();
+}
 
 /// Parameters of monte_carlo(). Every field has a default; `validate()` names the bad one.
 template <int N = Dynamic>
@@ -66,6 +111,9 @@ struct MonteCarloParams {
   /// gets up to `block` times the number of scales points per call. The result does not depend
   /// on it.
   Index block = 256;
+  /// The implementation (Kernel). The result depends on it, and on nothing else that is not a
+  /// field here: each kernel is bit-identical for any `threads` and `block` on one build and CPU.
+  Kernel kernel = Kernel::automatic;
 
   /// Throws InvalidArgument naming the first bad field. `dim` is the sampler's dimension.
   void validate(Index dim) const {
@@ -170,6 +218,8 @@ struct MonteCarloResult {
   UpdatePower power;
   /// Number of samples drawn.
   std::uint64_t samples = 0;
+  /// The kernel that drew them: `portable` or `avx512`, never `automatic`.
+  Kernel kernel = Kernel::portable;
 };
 
 /// What monte_carlo_sweep() measured: one MonteCarloResult per (scale, noise level), all from
@@ -521,6 +571,235 @@ SweepSums sweep_batch(const SweepSetup<S::Dim>& setup, const Controls<control_co
   return sums;
 }
 
+#if WPG_SNR_AVX512
+
+/// sweep_batch() with AVX-512: the same targets, controls and sums, for the shell and the
+/// Gaussian, from float32 Box-Muller normals (NormalLanes) and vectorised across samples. A block's
+/// draws are rows of samples (z_d of every sample, then along, |z|^2, the controls h, the targets t
+/// and the update coefficients), and every sum is a product of two rows (accumulate_products())
+/// with eight partial sums, one per lane (sample index mod 8), added up at the end of the batch
+/// in lane order. The block is rounded up to a multiple of 16 samples (one step of the normal
+/// lanes), so the sums depend on neither the block size nor the cost's form; they do differ
+/// from sweep_batch()'s, whose normals are other draws.
+template <int K, bool Exact, Sampler S, class Cost>
+[[gnu::target("avx512f")]] SweepSums sweep_batch_avx512(const SweepSetup<S::Dim>& setup,
+                                                        const Controls<control_count<S>>* controls,
+                                                        S s, Cost c, Rng rng, std::uint64_t count) {
+  constexpr int Dim = S::Dim;
+  constexpr int T = Exact ? 4 : 6;
+  constexpr int V = Exact ? 1 : 2;
+  constexpr bool kShell = std::same_as<S, ShellSampler<Dim>>;
+  const Index dim = s.dim();
+  double magnitude = 0.0;
+  if constexpr (kShell)
+    magnitude = s.radius();
+  else
+    magnitude = s.sigma();
+  const Vector<Dim> center = setup.center;
+  const Vector<Dim> along_unit = setup.direction;
+  const std::vector<double> scale = setup.scales;
+  const auto scale_count = static_cast<Index>(scale.size());
+  const double baseline = setup.baseline;
+  const bool draw_noise = setup.draw_noise;
+  const std::uint64_t wanted =
+      std::min<std::uint64_t>(static_cast<std::uint64_t>(setup.block), count);
+  const auto block = static_cast<Index>((wanted + 15) / 16 * 16);
+
+  // Rows of `block` samples. Float normals: z_0 .. z_{dim-1}, then v. Doubles: z; along and
+  // |z|^2; then x = [h_0 .. h_{K-1}, t of scale 0, ..., t of scale S-1]; then the update
+  // coefficients u = [y s_0 (, v s_0), y s_1, ...].
+  const Index normal_rows = dim + (draw_noise ? 1 : 0);
+  const Index target_rows = T * scale_count;
+  const Index x_rows = K + target_rows;
+  const Index u_rows = V * scale_count;
+  std::vector<float> normals(static_cast<std::size_t>(normal_rows * block));
+  std::vector<double> rows(static_cast<std::size_t>((dim + 2 + x_rows + u_rows) * block), 0.0);
+  double* const z = rows.data();
+  double* const along = z + dim * block;
+  double* const sq_norm = along + block;
+  double* const x = sq_norm + block;
+  double* const u = x + x_rows * block;
+  // The lane sums (eight per entry): x_j (the sums of h and t), x_p x_q for every control p and
+  // q >= p (h h^T and h t^T), and u_j z_d.
+  const Index x_sums = x_rows + K * target_rows + K * (K + 1) / 2;
+  const Index products = x_sums + u_rows * dim;
+  std::vector<double> lanes(static_cast<std::size_t>(8 * products), 0.0);
+
+  snr::PointBlock<Dim> points(dim, snr::BlockCost<Cost, Dim> ? block * scale_count : 0);
+  Eigen::VectorXd values = Eigen::VectorXd::Zero(block * scale_count);
+  Vector<Dim> w(dim);
+  NormalLanes normal(rng);
+  for (std::uint64_t done = 0; done < count;) {
+    const auto m = static_cast<Index>(std::min<std::uint64_t>(block, count - done));
+    const Index groups = (m + 7) / 8;  // of eight samples
+    normal.fill(normals.data(), block, normal_rows, (m + 15) / 16);
+    for (Index g = 0; g < groups; ++g) {
+      const Index i = 8 * g;
+      F64x8 factor = broadcast8(magnitude);
+      if constexpr (kShell) {
+        F64x8 norm_sq{};
+        for (Index d = 0; d < dim; ++d) {
+          const F64x8 n = load8_widened(normals.data() + d * block + i);
+          norm_sq += n * n;
+        }
+        // A zero draw (probability about 2^(-23 dim) per sample) is drawn again from `rng`: the
+        // only event after which the sums would depend on the block size.
+        for (unsigned zero = any_zero8(norm_sq); zero != 0; zero &= zero - 1) {
+          const int l = __builtin_ctz(zero);
+          while (norm_sq[l] == 0.0) {
+            double redrawn = 0.0;
+            for (Index d = 0; d < dim; ++d) {
+              const float n = static_cast<float>(standard_normal(rng));
+              normals[static_cast<std::size_t>(d * block + i + l)] = n;
+              redrawn += static_cast<double>(n) * static_cast<double>(n);
+            }
+            norm_sq[l] = redrawn;
+          }
+        }
+        factor = magnitude / sqrt8(norm_sq);
+      }
+      F64x8 a{};
+      F64x8 r{};
+      for (Index d = 0; d < dim; ++d) {
+        const F64x8 zd = load8_widened(normals.data() + d * block + i) * factor;
+        store8(z + d * block + i, zd);
+        a += along_unit(d) * zd;
+        r += zd * zd;
+      }
+      store8(along + i, a);
+      store8(sq_norm + i, r);
+    }
+    // The points w0 + s_k z_i, scored as score() does: straight from the rows for a PointCost.
+    for (Index i = 0; i < m; ++i) {
+      for (Index k = 0; k < scale_count; ++k) {
+        const double sk = scale[static_cast<std::size_t>(k)];
+        if constexpr (snr::BlockCost<Cost, Dim>) {
+          for (Index d = 0; d < dim; ++d)
+            points(d, i * scale_count + k) = center(d) + sk * z[d * block + i];
+        } else {
+          for (Index d = 0; d < dim; ++d)
+            w(d) = center(d) + sk * z[d * block + i];
+          values(i * scale_count + k) = static_cast<double>(c(std::as_const(w)));
+        }
+      }
+    }
+    if constexpr (snr::BlockCost<Cost, Dim>)
+      score(c, points, m * scale_count, values, w);
+
+    for (Index g = 0; g < groups; ++g) {
+      const Index i = 8 * g;
+      const F64x8 a1 = load8(along + i);
+      const F64x8 r1 = load8(sq_norm + i);
+      const F64x8 across1 = r1 - a1 * a1;
+      if constexpr (K > 0) {
+        const F64x8 a = a1 * controls->along_scale;
+        const F64x8 a2 = a * a;
+        const F64x8 a3 = a2 * a;
+        const F64x8 a4 = a2 * a2;
+        double* h = x + i;
+        store8(h, a);
+        store8(h + block, a3);
+        store8(h + 2 * block, a2 - 1.0);
+        store8(h + 3 * block, a4 - controls->a4_mean);
+        if constexpr (K == 15) {
+          const F64x8 rr = r1 * controls->radial_scale;
+          const F64x8 rr2 = rr * rr;
+          store8(h + 4 * block, a * rr);
+          store8(h + 5 * block, rr - 1.0);
+          store8(h + 6 * block, rr2 - controls->kappa);
+          store8(h + 7 * block, a2 * rr - controls->kappa);
+          store8(h + 8 * block, a4 * a);
+          store8(h + 9 * block, a4 * a2 - controls->a6_mean);
+          store8(h + 10 * block, a3 * rr);
+          store8(h + 11 * block, a4 * rr - controls->a4_r_mean);
+          store8(h + 12 * block, a * rr2);
+          store8(h + 13 * block, a2 * rr2 - controls->kappa3);
+          store8(h + 14 * block, rr2 * rr - controls->kappa3);
+        }
+      }
+      const F64x8 v = draw_noise ? load8_widened(normals.data() + dim * block + i) : F64x8{};
+      for (Index k = 0; k < scale_count; ++k) {
+        const double sk = scale[static_cast<std::size_t>(k)];
+        F64x8 y;
+        if (scale_count == 1) {
+          y = load8(values.data() + i) - baseline;
+        } else {
+          for (int l = 0; l < 8; ++l)
+            y[l] = values((i + l) * scale_count + k) - baseline;
+        }
+        const F64x8 a2 = (sk * sk) * (a1 * a1);
+        const F64x8 p = (sk * sk) * across1;
+        const F64x8 y2 = y * y;
+        double* t = x + (K + T * k) * block + i;
+        if constexpr (Exact) {
+          store8(t, y2 * a2);
+          store8(t + block, a2);
+          store8(t + 2 * block, y2 * p);
+          store8(t + 3 * block, p);
+          store8(u + k * block + i, y * sk);
+        } else {
+          store8(t, y2 * a2);
+          store8(t + block, y * v * a2);
+          store8(t + 2 * block, v * v * a2);
+          store8(t + 3 * block, y2 * p);
+          store8(t + 4 * block, y * v * p);
+          store8(t + 5 * block, v * v * p);
+          store8(u + 2 * k * block + i, y * sk);
+          store8(u + (2 * k + 1) * block + i, v * sk);
+        }
+      }
+    }
+    // Samples m .. 8 groups - 1 of the last block add nothing.
+    for (Index j = 0; j < x_rows + u_rows; ++j)
+      std::fill(x + j * block + m, x + j * block + 8 * groups, 0.0);
+
+    double* acc = lanes.data();
+    accumulate_products(nullptr, x, block, x_rows, groups, acc);
+    acc += 8 * x_rows;
+    for (Index p = 0; p < K; ++p) {
+      accumulate_products(x + p * block, x + p * block, block, x_rows - p, groups, acc);
+      acc += 8 * (x_rows - p);
+    }
+    for (Index j = 0; j < u_rows; ++j) {
+      accumulate_products(u + j * block, z, block, dim, groups, acc);
+      acc += 8 * dim;
+    }
+    done += static_cast<std::uint64_t>(m);
+  }
+
+  // The lanes in order, then the sums in sweep_batch()'s layout.
+  std::vector<double> total(static_cast<std::size_t>(products));
+  for (std::size_t q = 0; q < total.size(); ++q) {
+    double sum = 0.0;
+    for (std::size_t l = 0; l < 8; ++l)
+      sum += lanes[8 * q + l];
+    total[q] = sum;
+  }
+  SweepSums sums(T, V, dim, scale_count, K);
+  sums.count = static_cast<double>(count);
+  const double* at = total.data();
+  for (Index p = 0; p < K; ++p)
+    sums.controls(p) = at[p];
+  for (Index j = 0; j < target_rows; ++j)
+    sums.targets(j % T, j / T) = at[K + j];
+  at += x_rows;
+  for (Index p = 0; p < K; ++p) {
+    for (Index q = p; q < K; ++q)
+      sums.control_products(p, q) = sums.control_products(q, p) = at[q - p];
+    for (Index j = 0; j < target_rows; ++j)
+      sums.cross(p, j) = at[K - p + j];
+    at += x_rows - p;
+  }
+  for (Index j = 0; j < u_rows; ++j) {
+    for (Index d = 0; d < dim; ++d)
+      sums.update(d, j) = at[d];
+    at += dim;
+  }
+  return sums;
+}
+
+#endif  // WPG_SNR_AVX512
+
 }  // namespace wpg::detail
 
 namespace wpg::snr {
@@ -566,6 +845,15 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     detail::fail(kWho, "noise_stds", "at least one", 0);
   for (const double sd : noise_stds)
     detail::require_non_negative(kWho, "noise std", sd);
+  const bool simd = params.kernel == Kernel::avx512 ||
+                    (params.kernel == Kernel::automatic && avx512_applies<S>());
+  if (params.kernel == Kernel::avx512 && !avx512_applies<S>()) {
+    throw InvalidArgument(std::string("snr::monte_carlo: params.kernel = avx512 needs ") +
+                          (!detail::kAvx512Sampler<S> ? "a ShellSampler or a GaussianSampler"
+                           : WPG_SNR_AVX512           ? "a CPU with AVX-512F"
+                                                      : "a build by GCC for x86-64") +
+                          "; use Kernel::automatic or Kernel::portable");
+  }
   constexpr int kControls = detail::control_count<S>;
   std::optional<detail::Controls<kControls>> controls;
   if (params.control_variates) {
@@ -656,6 +944,15 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
   const detail::Controls<kControls>* fit = controls ? &*controls : nullptr;
   auto run_batch = [&](std::size_t b) {
     auto run = [&]<int K, bool Exact>() {
+#if WPG_SNR_AVX512
+      if constexpr (detail::kAvx512Sampler<S>) {
+        if (simd) {
+          batches[b] = detail::sweep_batch_avx512<K, Exact>(setup, fit, sampler, cost, streams[b],
+                                                            counts[b]);
+          return;
+        }
+      }
+#endif
       batches[b] = detail::sweep_batch<K, Exact>(setup, fit, sampler, cost, streams[b], counts[b]);
     };
     if (fit && exact_noise)
@@ -736,7 +1033,8 @@ SweepResult monte_carlo_sweep(const S& sampler, const Cost& cost, const Vector<S
     result.cells.push_back({.snr = estimate(snr::snr(powers[c]), var_snr),
                             .snr_about_mean = estimate(snr_about_mean(powers[c]), var_about),
                             .power = powers[c],
-                            .samples = params.samples});
+                            .samples = params.samples,
+                            .kernel = simd ? Kernel::avx512 : Kernel::portable});
   }
   return result;
 }
