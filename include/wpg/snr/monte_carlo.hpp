@@ -589,7 +589,7 @@ template <int K, bool Exact, Sampler S, class Cost>
   constexpr int T = Exact ? 4 : 6;
   constexpr int V = Exact ? 1 : 2;
   constexpr bool kShell = std::same_as<S, ShellSampler<Dim>>;
-  const Index dim = s.dim();
+  const Index dim = Dim == Dynamic ? s.dim() : Index{Dim};  // a constant the loops unroll by
   double magnitude = 0.0;
   if constexpr (kShell)
     magnitude = s.radius();
@@ -659,12 +659,15 @@ template <int K, bool Exact, Sampler S, class Cost>
         factor = magnitude / sqrt8(norm_sq);
       }
       F64x8 a{};
-      F64x8 r{};
+      F64x8 r = broadcast8(magnitude * magnitude);  // the shell's |z|^2
+      if constexpr (!kShell)
+        r = F64x8{};
       for (Index d = 0; d < dim; ++d) {
         const F64x8 zd = load8_widened(normals.data() + d * block + i) * factor;
         store8(z + d * block + i, zd);
         a += along_unit(d) * zd;
-        r += zd * zd;
+        if constexpr (!kShell)
+          r += zd * zd;
       }
       store8(along + i, a);
       store8(sq_norm + i, r);
