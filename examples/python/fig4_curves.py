@@ -35,8 +35,10 @@ for ax, name in zip(axes, ("shell", "gaussian")):
             sampler = lambda m: wpg.GaussianSampler(n, m / np.sqrt(n))  # noqa: E731
         colour = f"C{k}"
         ax.plot(fine, exact, color=colour, lw=1, label=f"$\\sigma_v^2$ = {variance:g}")
+        # The portable kernel: the same points on every CPU (docs/snr.md, "Kernels").
         estimates = [snr.monte_carlo(sampler(m), bowl, w0, samples=samples, seed=k + 1,
-                                     noise_std=np.sqrt(variance)).snr for m in magnitudes]
+                                     noise_std=np.sqrt(variance), kernel="portable").snr
+                     for m in magnitudes]
         ax.errorbar(magnitudes, [e.value for e in estimates],
                     yerr=[[e.value - e.low for e in estimates], [e.high - e.value for e in estimates]],
                     fmt="o", ms=3, color=colour, lw=0.8)
