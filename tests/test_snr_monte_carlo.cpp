@@ -725,12 +725,12 @@ TEST(SnrMonteCarlo, TheAvx512NormalsHaveTheNormalLaw) {
   constexpr wpg::Index kRows = 5;
   constexpr wpg::Index kGroups = 1 << 14;
   constexpr wpg::Index kStride = 16 * kGroups;
-  std::vector<float> normals(static_cast<std::size_t>(kRows * kStride));
+  std::vector<double> normals(static_cast<std::size_t>(kRows * kStride));
   wpg::Rng seed(17);
   wpg::detail::NormalLanes lanes(seed);
   lanes.fill(normals.data(), kStride, kRows, kGroups);
 
-  std::vector<double> x(normals.begin(), normals.end());
+  std::vector<double> x = normals;
   const auto n = static_cast<double>(x.size());
   const double normal_moments[] = {0.0, 1.0, 0.0, 3.0, 0.0, 15.0};
   const double moments_of_square[] = {1.0, 3.0, 15.0, 105.0, 945.0, 10395.0};  // E z^(2k)
@@ -761,7 +761,7 @@ TEST(SnrMonteCarlo, TheAvx512NormalsHaveTheNormalLaw) {
   EXPECT_LT(distance, std::sqrt(-std::log(0.5e-6) / (2.0 * n)));
   EXPECT_LE(std::max(-x.front(), x.back()), std::sqrt(66.0 * std::numbers::ln2));
 
-  std::vector<float> split(normals.size());
+  std::vector<double> split(normals.size());
   wpg::Rng seed_again(17);
   wpg::detail::NormalLanes again(seed_again);
   again.fill(split.data(), kStride, kRows, 3);

@@ -53,11 +53,12 @@ WPG_AVX512_INLINE void store8(double* p, F64x8 v) {
   __builtin_memcpy(p, &v, sizeof(v));
 }
 
-/// Eight floats from memory, widened to doubles (exactly).
-WPG_AVX512_INLINE F64x8 load8_widened(const float* p) {
-  F32x8 v;
-  __builtin_memcpy(&v, p, sizeof(v));
-  return __builtin_convertvector(v, F64x8);
+/// Sixteen floats, widened to doubles (exactly), to (unaligned) memory.
+WPG_AVX512_INLINE void store16_widened(double* p, F32x16 v) {
+  F32x8 half[2];
+  __builtin_memcpy(half, &v, sizeof(v));
+  store8(p, __builtin_convertvector(half[0], F64x8));
+  store8(p + 8, __builtin_convertvector(half[1], F64x8));
 }
 
 WPG_AVX512_INLINE F64x8 broadcast8(double x) {
@@ -143,8 +144,9 @@ class NormalLanes {
 
   /// Fills `groups` groups of 16 variates in each of `rows` rows: row r of group g at
   /// out[r * stride + 16 g + 0..15], drawn group by group, row by row within a group (the
-  /// cosine half of a pair, then its sine half, which may fall into the next call).
-  [[gnu::target("avx512f")]] void fill(float* out, Index stride, Index rows, Index groups) {
+  /// cosine half of a pair, then its sine half, which may fall into the next call). The
+  /// variates are float32, stored as doubles.
+  [[gnu::target("avx512f")]] void fill(double* out, Index stride, Index rows, Index groups) {
     U64x8 a, b, c, d;
     __builtin_memcpy(&a, m_state.data(), sizeof(a));
     __builtin_memcpy(&b, m_state.data() + 8, sizeof(b));
@@ -155,9 +157,9 @@ class NormalLanes {
     bool have_pending = m_have_pending;
     for (Index g = 0; g < groups; ++g) {
       for (Index r = 0; r < rows; ++r) {
-        float* dst = out + r * stride + 16 * g;
+        double* dst = out + r * stride + 16 * g;
         if (have_pending) {
-          __builtin_memcpy(dst, &pending, sizeof(pending));
+          store16_widened(dst, pending);
           have_pending = false;
           continue;
         }
@@ -180,8 +182,7 @@ class NormalLanes {
         const F32x16 turn = __builtin_convertvector(words[1] >> 8, F32x16) * 0x1.0p-24f;
         F32x16 cosine, sine;
         cos_sin16(turn, cosine, sine);
-        const F32x16 first = radius * cosine;
-        __builtin_memcpy(dst, &first, sizeof(first));
+        store16_widened(dst, radius * cosine);
         pending = radius * sine;
         have_pending = true;
       }

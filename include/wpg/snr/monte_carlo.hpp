@@ -604,42 +604,52 @@ template <int K, bool Exact, Sampler S, class Cost>
   const std::uint64_t wanted =
       std::min<std::uint64_t>(static_cast<std::uint64_t>(setup.block), count);
   const auto block = static_cast<Index>((wanted + 15) / 16 * 16);
+  // The rows' spacing: a block and one more cache line or two, so that rows of 2^k samples do
+  // not all fall into the same few sets of the L1 cache (about a third of the time with the
+  // Gaussian's 20 rows, by where the allocation happened to land).
+  const Index stride = block + 16;
 
-  // Rows of `block` samples. Float normals: z_0 .. z_{dim-1}, then v. Doubles: z; along and
-  // |z|^2; then x = [h_0 .. h_{K-1}, t of scale 0, ..., t of scale S-1]; then the update
+  // Rows of `block` samples, `stride` apart. Float normals: z_0 .. z_{dim-1}, then v. Doubles: z;
+  // along and |z|^2; then x = [h_0 .. h_{K-1}, t of scale 0, ..., t of scale S-1]; then the update
   // coefficients u = [y s_0 (, v s_0), y s_1, ...].
   const Index normal_rows = dim + (draw_noise ? 1 : 0);
   const Index target_rows = T * scale_count;
   const Index x_rows = K + target_rows;
   const Index u_rows = V * scale_count;
-  std::vector<float> normals(static_cast<std::size_t>(normal_rows * block));
-  std::vector<double> rows(static_cast<std::size_t>((dim + 2 + x_rows + u_rows) * block), 0.0);
-  double* const z = rows.data();
-  double* const along = z + dim * block;
-  double* const sq_norm = along + block;
-  double* const x = sq_norm + block;
-  double* const u = x + x_rows * block;
   // The lane sums (eight per entry): x_j (the sums of h and t), x_p x_q for every control p and
   // q >= p (h h^T and h t^T), and u_j z_d.
   const Index x_sums = x_rows + K * target_rows + K * (K + 1) / 2;
   const Index products = x_sums + u_rows * dim;
-  std::vector<double> lanes(static_cast<std::size_t>(8 * products), 0.0);
+  // Everything in one buffer whose rows start on a cache line (`stride` is a multiple of 8
+  // doubles): with the rows where malloc put them, most 64-byte loads straddled two lines,
+  // which made the Gaussian's batches 30 % slower in about half of the calls.
+  const Index row_count = normal_rows + dim + 2 + x_rows + u_rows;
+  std::vector<double> buffer(
+      static_cast<std::size_t>(row_count * stride + block * scale_count + 8 * products + 8), 0.0);
+  double* const normals =
+      buffer.data() + (8 - (reinterpret_cast<std::uintptr_t>(buffer.data()) / 8) % 8) % 8;
+  double* const z = normals + normal_rows * stride;
+  double* const along = z + dim * stride;
+  double* const sq_norm = along + stride;
+  double* const x = sq_norm + stride;
+  double* const u = x + x_rows * stride;
+  double* const values = u + u_rows * stride;
+  double* const lanes = values + block * scale_count;
 
   snr::PointBlock<Dim> points(dim, snr::BlockCost<Cost, Dim> ? block * scale_count : 0);
-  Eigen::VectorXd values = Eigen::VectorXd::Zero(block * scale_count);
   Vector<Dim> w(dim);
   NormalLanes normal(rng);
   for (std::uint64_t done = 0; done < count;) {
     const auto m = static_cast<Index>(std::min<std::uint64_t>(block, count - done));
     const Index groups = (m + 7) / 8;  // of eight samples
-    normal.fill(normals.data(), block, normal_rows, (m + 15) / 16);
+    normal.fill(normals, stride, normal_rows, (m + 15) / 16);
     for (Index g = 0; g < groups; ++g) {
       const Index i = 8 * g;
       F64x8 factor = broadcast8(magnitude);
       if constexpr (kShell) {
         F64x8 norm_sq{};
         for (Index d = 0; d < dim; ++d) {
-          const F64x8 n = load8_widened(normals.data() + d * block + i);
+          const F64x8 n = load8(normals + d * stride + i);
           norm_sq += n * n;
         }
         // A zero draw (probability about 2^(-23 dim) per sample) is drawn again from `rng`: the
@@ -649,9 +659,9 @@ template <int K, bool Exact, Sampler S, class Cost>
           while (norm_sq[l] == 0.0) {
             double redrawn = 0.0;
             for (Index d = 0; d < dim; ++d) {
-              const float n = static_cast<float>(standard_normal(rng));
-              normals[static_cast<std::size_t>(d * block + i + l)] = n;
-              redrawn += static_cast<double>(n) * static_cast<double>(n);
+              const double n = static_cast<double>(static_cast<float>(standard_normal(rng)));
+              normals[d * stride + i + l] = n;
+              redrawn += n * n;
             }
             norm_sq[l] = redrawn;
           }
@@ -663,8 +673,8 @@ template <int K, bool Exact, Sampler S, class Cost>
       if constexpr (!kShell)
         r = F64x8{};
       for (Index d = 0; d < dim; ++d) {
-        const F64x8 zd = load8_widened(normals.data() + d * block + i) * factor;
-        store8(z + d * block + i, zd);
+        const F64x8 zd = load8(normals + d * stride + i) * factor;
+        store8(z + d * stride + i, zd);
         a += along_unit(d) * zd;
         if constexpr (!kShell)
           r += zd * zd;
@@ -678,16 +688,18 @@ template <int K, bool Exact, Sampler S, class Cost>
         const double sk = scale[static_cast<std::size_t>(k)];
         if constexpr (snr::BlockCost<Cost, Dim>) {
           for (Index d = 0; d < dim; ++d)
-            points(d, i * scale_count + k) = center(d) + sk * z[d * block + i];
+            points(d, i * scale_count + k) = center(d) + sk * z[d * stride + i];
         } else {
           for (Index d = 0; d < dim; ++d)
-            w(d) = center(d) + sk * z[d * block + i];
-          values(i * scale_count + k) = static_cast<double>(c(std::as_const(w)));
+            w(d) = center(d) + sk * z[d * stride + i];
+          values[i * scale_count + k] = static_cast<double>(c(std::as_const(w)));
         }
       }
     }
-    if constexpr (snr::BlockCost<Cost, Dim>)
-      score(c, points, m * scale_count, values, w);
+    if constexpr (snr::BlockCost<Cost, Dim>) {
+      c(Eigen::Ref<const snr::PointBlock<Dim>>(points.leftCols(m * scale_count)),
+        Eigen::Ref<Eigen::VectorXd>(Eigen::Map<Eigen::VectorXd>(values, m * scale_count)));
+    }
 
     for (Index g = 0; g < groups; ++g) {
       const Index i = 8 * g;
@@ -701,70 +713,70 @@ template <int K, bool Exact, Sampler S, class Cost>
         const F64x8 a4 = a2 * a2;
         double* h = x + i;
         store8(h, a);
-        store8(h + block, a3);
-        store8(h + 2 * block, a2 - 1.0);
-        store8(h + 3 * block, a4 - controls->a4_mean);
+        store8(h + stride, a3);
+        store8(h + 2 * stride, a2 - 1.0);
+        store8(h + 3 * stride, a4 - controls->a4_mean);
         if constexpr (K == 15) {
           const F64x8 rr = r1 * controls->radial_scale;
           const F64x8 rr2 = rr * rr;
-          store8(h + 4 * block, a * rr);
-          store8(h + 5 * block, rr - 1.0);
-          store8(h + 6 * block, rr2 - controls->kappa);
-          store8(h + 7 * block, a2 * rr - controls->kappa);
-          store8(h + 8 * block, a4 * a);
-          store8(h + 9 * block, a4 * a2 - controls->a6_mean);
-          store8(h + 10 * block, a3 * rr);
-          store8(h + 11 * block, a4 * rr - controls->a4_r_mean);
-          store8(h + 12 * block, a * rr2);
-          store8(h + 13 * block, a2 * rr2 - controls->kappa3);
-          store8(h + 14 * block, rr2 * rr - controls->kappa3);
+          store8(h + 4 * stride, a * rr);
+          store8(h + 5 * stride, rr - 1.0);
+          store8(h + 6 * stride, rr2 - controls->kappa);
+          store8(h + 7 * stride, a2 * rr - controls->kappa);
+          store8(h + 8 * stride, a4 * a);
+          store8(h + 9 * stride, a4 * a2 - controls->a6_mean);
+          store8(h + 10 * stride, a3 * rr);
+          store8(h + 11 * stride, a4 * rr - controls->a4_r_mean);
+          store8(h + 12 * stride, a * rr2);
+          store8(h + 13 * stride, a2 * rr2 - controls->kappa3);
+          store8(h + 14 * stride, rr2 * rr - controls->kappa3);
         }
       }
-      const F64x8 v = draw_noise ? load8_widened(normals.data() + dim * block + i) : F64x8{};
+      const F64x8 v = draw_noise ? load8(normals + dim * stride + i) : F64x8{};
       for (Index k = 0; k < scale_count; ++k) {
         const double sk = scale[static_cast<std::size_t>(k)];
         F64x8 y;
         if (scale_count == 1) {
-          y = load8(values.data() + i) - baseline;
+          y = load8(values + i) - baseline;
         } else {
           for (int l = 0; l < 8; ++l)
-            y[l] = values((i + l) * scale_count + k) - baseline;
+            y[l] = values[(i + l) * scale_count + k] - baseline;
         }
         const F64x8 a2 = (sk * sk) * (a1 * a1);
         const F64x8 p = (sk * sk) * across1;
         const F64x8 y2 = y * y;
-        double* t = x + (K + T * k) * block + i;
+        double* t = x + (K + T * k) * stride + i;
         if constexpr (Exact) {
           store8(t, y2 * a2);
-          store8(t + block, a2);
-          store8(t + 2 * block, y2 * p);
-          store8(t + 3 * block, p);
-          store8(u + k * block + i, y * sk);
+          store8(t + stride, a2);
+          store8(t + 2 * stride, y2 * p);
+          store8(t + 3 * stride, p);
+          store8(u + k * stride + i, y * sk);
         } else {
           store8(t, y2 * a2);
-          store8(t + block, y * v * a2);
-          store8(t + 2 * block, v * v * a2);
-          store8(t + 3 * block, y2 * p);
-          store8(t + 4 * block, y * v * p);
-          store8(t + 5 * block, v * v * p);
-          store8(u + 2 * k * block + i, y * sk);
-          store8(u + (2 * k + 1) * block + i, v * sk);
+          store8(t + stride, y * v * a2);
+          store8(t + 2 * stride, v * v * a2);
+          store8(t + 3 * stride, y2 * p);
+          store8(t + 4 * stride, y * v * p);
+          store8(t + 5 * stride, v * v * p);
+          store8(u + 2 * k * stride + i, y * sk);
+          store8(u + (2 * k + 1) * stride + i, v * sk);
         }
       }
     }
     // Samples m .. 8 groups - 1 of the last block add nothing.
     for (Index j = 0; j < x_rows + u_rows; ++j)
-      std::fill(x + j * block + m, x + j * block + 8 * groups, 0.0);
+      std::fill(x + j * stride + m, x + j * stride + 8 * groups, 0.0);
 
-    double* acc = lanes.data();
-    accumulate_products(nullptr, x, block, x_rows, groups, acc);
+    double* acc = lanes;
+    accumulate_products(nullptr, x, stride, x_rows, groups, acc);
     acc += 8 * x_rows;
     for (Index p = 0; p < K; ++p) {
-      accumulate_products(x + p * block, x + p * block, block, x_rows - p, groups, acc);
+      accumulate_products(x + p * stride, x + p * stride, stride, x_rows - p, groups, acc);
       acc += 8 * (x_rows - p);
     }
     for (Index j = 0; j < u_rows; ++j) {
-      accumulate_products(u + j * block, z, block, dim, groups, acc);
+      accumulate_products(u + j * stride, z, stride, dim, groups, acc);
       acc += 8 * dim;
     }
     done += static_cast<std::uint64_t>(m);
