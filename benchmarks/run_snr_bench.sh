@@ -18,14 +18,20 @@ fi
 cmake --build "$build" --target bench_snr >/dev/null
 out=$(mktemp -d)
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)"
-"$build/benchmarks/bench_snr" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
-  --benchmark_format=json >"$out/cpp.json"
+# Each C++ table right before its numpy reference, so that a ratio compares minutes of the same
+# machine (a shared host's speed drifts by 2x within minutes).
+bench() {
+  "$build/benchmarks/bench_snr" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+    --benchmark_format=json --benchmark_filter="$1" >"$2"
+}
+bench '^(MonteCarlo|Limit)/' "$out/cpp.json"
 /usr/bin/python3 benchmarks/snr_reference.py >"$out/numpy.json"
+bench '^Quartic/' "$out/cpp_interval.json"
 /usr/bin/python3 benchmarks/snr_interval_reference.py >"$out/interval.json"
 echo "load after: $(cut -d' ' -f1-3 /proc/loadavg)"
-/usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" "$out/interval.json" <<'PY'
+/usr/bin/python3 - "$out/cpp.json" "$out/numpy.json" "$out/interval.json" "$out/cpp_interval.json" <<'PY'
 import json, sys
-runs = json.load(open(sys.argv[1]))["benchmarks"]
+runs = json.load(open(sys.argv[1]))["benchmarks"] + json.load(open(sys.argv[4]))["benchmarks"]
 cpp = {b["run_name"]: b for b in runs if b.get("aggregate_name") == "median"}
 ref = json.load(open(sys.argv[2]))
 interval = json.load(open(sys.argv[3]))
