@@ -107,9 +107,9 @@ struct MonteCarloParams {
   /// fitted by least squares per estimate (docs/snr.md). Needs an isotropic
   /// sampler whose moments wpg knows: GaussianSampler, ShellSampler, Antithetic of either.
   bool control_variates = false;
-  /// Samples drawn at a time before their points are scored (at most a batch's): a BlockCost
-  /// gets up to `block` times the number of scales points per call. The result does not depend
-  /// on it.
+  /// Samples drawn at a time before their points are scored (at most a batch's; the avx512
+  /// kernel rounds it up to a multiple of 16): a BlockCost gets up to that many times the number
+  /// of scales points per call. The result does not depend on it.
   Index block = 256;
   /// The implementation (Kernel). The result depends on it, and on nothing else that is not a
   /// field here: each kernel is bit-identical for any `threads` and `block` on one build and CPU.
