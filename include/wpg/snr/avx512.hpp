@@ -251,12 +251,18 @@ template <int C>
     accumulate_rows<1>(left, right + r * stride, stride, groups, acc + 8 * r);
 }
 
+#undef WPG_AVX512_INLINE
+
 #endif  // WPG_SNR_AVX512
 
-/// Whether this build has the AVX-512 kernel and this CPU can run it.
+/// Whether this build has the AVX-512 kernel and this CPU (and its OS, which must save the
+/// AVX-512 registers; libgcc's check includes that) can run it.
 inline bool avx512_available() {
 #if WPG_SNR_AVX512
-  static const bool available = __builtin_cpu_supports("avx512f");
+  static const bool available = [] {
+    __builtin_cpu_init();  // in case this runs before libgcc's own constructor
+    return __builtin_cpu_supports("avx512f") != 0;
+  }();
   return available;
 #else
   return false;

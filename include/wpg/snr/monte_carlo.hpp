@@ -604,14 +604,14 @@ template <int K, bool Exact, Sampler S, class Cost>
   const std::uint64_t wanted =
       std::min<std::uint64_t>(static_cast<std::uint64_t>(setup.block), count);
   const auto block = static_cast<Index>((wanted + 15) / 16 * 16);
-  // The rows' spacing: a block and one more cache line or two, so that rows of 2^k samples do
-  // not all fall into the same few sets of the L1 cache (about a third of the time with the
-  // Gaussian's 20 rows, by where the allocation happened to land).
+  // The rows' spacing: a block and two cache lines, so that the rows of a block of 2^k samples
+  // do not map onto the same few sets of the L1 cache (rows of 2048 bytes would put rows r and
+  // r + 2 into the same sets, and the Gaussian reads 20 rows at once).
   const Index stride = block + 16;
 
-  // Rows of `block` samples, `stride` apart. Float normals: z_0 .. z_{dim-1}, then v. Doubles: z;
-  // along and |z|^2; then x = [h_0 .. h_{K-1}, t of scale 0, ..., t of scale S-1]; then the update
-  // coefficients u = [y s_0 (, v s_0), y s_1, ...].
+  // Rows of `block` samples, `stride` apart: the normals (float32 values) of z_0 .. z_{dim-1},
+  // then v; z; along and |z|^2; then x = [h_0 .. h_{K-1}, t of scale 0, ..., t of scale S-1];
+  // then the update coefficients u = [y s_0 (, v s_0), y s_1, ...].
   const Index normal_rows = dim + (draw_noise ? 1 : 0);
   const Index target_rows = T * scale_count;
   const Index x_rows = K + target_rows;
