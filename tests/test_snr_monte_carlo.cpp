@@ -577,17 +577,17 @@ void check_block_cost(const S& sampler, const std::string& name) {
                       per_point.cells[c].snr_about_mean.value)
                 << where;
           }
-          // One batch of 501 samples and five of 500, ceil(samples / block) calls each.
+          // One batch of 501 samples and five of 500, ceil(samples / block) calls each, with the
+          // block of a batch of n samples at most n.
+          const auto batch_block = [&](wpg::Index n) {
+            const wpg::Index b = std::min(block, n);
+            return kernel == wpg::snr::Kernel::avx512 ? (b + 15) / 16 * 16 : b;
+          };
           const auto blocks = [&](wpg::Index n) {
-            wpg::Index b = std::min(block, n);
-            if (kernel == wpg::snr::Kernel::avx512)
-              b = (b + 15) / 16 * 16;
-            return static_cast<int>((n + b - 1) / b);
+            return static_cast<int>((n + batch_block(n) - 1) / batch_block(n));
           };
           EXPECT_EQ(*cost.calls, 1 + blocks(501) + 5 * blocks(500)) << where;
-          const long widest = kernel == wpg::snr::Kernel::avx512
-                                  ? std::min<long>((std::min<long>(block, 501) + 15) / 16 * 16, 501)
-                                  : std::min<long>(block, 501);
+          const long widest = std::min<long>(batch_block(501), 501);
           EXPECT_EQ(*cost.widest, std::max<long>(11, widest * 2)) << where;
         }
       }

@@ -669,9 +669,7 @@ template <int K, bool Exact, Sampler S, class Cost>
         factor = magnitude / sqrt8(norm_sq);
       }
       F64x8 a{};
-      F64x8 r = broadcast8(magnitude * magnitude);  // the shell's |z|^2
-      if constexpr (!kShell)
-        r = F64x8{};
+      F64x8 r = kShell ? broadcast8(magnitude * magnitude) : F64x8{};  // the shell's |z|^2 is r^2
       for (Index d = 0; d < dim; ++d) {
         const F64x8 zd = load8(normals + d * stride + i) * factor;
         store8(z + d * stride + i, zd);
